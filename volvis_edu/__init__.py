@@ -1,0 +1,9 @@
+"""volvis-edu: the reference library of an open course on volume visualization.
+
+NumPy in, NumPy out; hot loops in Numba. See the README's API tour.
+"""
+
+from .fields import Volume, gradient, trilinear
+
+__all__ = ["Volume", "trilinear", "gradient"]
+__version__ = "0.1.0"

@@ -1,0 +1,180 @@
+"""Sampled scalar fields: the :class:`Volume` type, trilinear interpolation and gradients.
+
+Convention used everywhere in volvis-edu: ``data[i, j, k]`` is the sample at world position
+``origin + (i, j, k) * spacing``, so axis 0 is x, axis 1 is y and axis 2 is z ("ij" indexing,
+as in ``numpy.meshgrid(..., indexing="ij")`` and scikit-image).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from . import _fields_kernels as _k
+from ._validate import as_field, as_points, as_positive_vector, as_vector
+
+__all__ = ["Volume", "as_volume", "trilinear", "gradient"]
+
+
+class Volume:
+    """A scalar field sampled on a Cartesian grid (2D or 3D).
+
+    Parameters
+    ----------
+    data : array_like, shape (nx, ny[, nz])
+        The samples (voxel values); real numbers, finite, at least 2 along every axis.
+    origin : float or sequence of float, optional
+        World position of ``data[0, 0, 0]``. Default 0 on every axis.
+    spacing : float or sequence of float, optional
+        Distance between neighbouring samples along each axis, > 0. Default 1.
+    description : str, optional
+        What the field is (data sets fill this in).
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> vol = Volume(np.zeros((3, 4, 5)), origin=(-1, 0, 0), spacing=0.5)
+    >>> vol.shape, vol.bounds
+    ((3, 4, 5), ((-1.0, 0.0), (0.0, 1.5), (0.0, 2.0)))
+    >>> vol.index_to_world([2, 0, 0])
+    array([0., 0., 0.])
+    """
+
+    __slots__ = ("data", "origin", "spacing", "description")
+
+    def __init__(self, data, origin=None, spacing=None, *, description: str = ""):
+        self.data = as_field(data, "data")
+        ndim = self.data.ndim
+        self.origin = as_vector(origin, ndim, "origin", default=0.0)
+        self.spacing = as_positive_vector(spacing, ndim, "spacing", default=1.0)
+        if not isinstance(description, str):
+            raise TypeError(f"description must be a str, got {type(description).__name__}")
+        self.description = description
+
+    @property
+    def shape(self) -> tuple[int, ...]:
+        return self.data.shape
+
+    @property
+    def ndim(self) -> int:
+        return self.data.ndim
+
+    @property
+    def bounds(self) -> tuple[tuple[float, float], ...]:
+        """``((xmin, xmax), (ymin, ymax)[, (zmin, zmax)])`` in world coordinates."""
+        upper = self.origin + (np.asarray(self.shape) - 1) * self.spacing
+        return tuple((float(a), float(b)) for a, b in zip(self.origin, upper, strict=True))
+
+    def axes(self) -> list[np.ndarray]:
+        """The world coordinate of every sample along each axis."""
+        return [o + h * np.arange(n) for o, h, n in zip(self.origin, self.spacing, self.shape, strict=True)]
+
+    def grid(self) -> list[np.ndarray]:
+        """World coordinates of every sample, as ``meshgrid(..., indexing="ij")`` arrays."""
+        return np.meshgrid(*self.axes(), indexing="ij")
+
+    def index_to_world(self, index) -> np.ndarray:
+        """World coordinates of (fractional) grid indices, shape ``(..., ndim)``."""
+        idx, lead = as_points(index, self.ndim, "index")
+        return (self.origin + idx * self.spacing).reshape(*lead, self.ndim)
+
+    def world_to_index(self, points) -> np.ndarray:
+        """Fractional grid indices of world points, shape ``(..., ndim)``."""
+        pts, lead = as_points(points, self.ndim, "points")
+        return ((pts - self.origin) / self.spacing).reshape(*lead, self.ndim)
+
+    def with_data(self, data, *, description: str | None = None) -> Volume:
+        """A new volume on the same grid holding other samples (e.g. a derived field)."""
+        data = np.asarray(data)
+        if data.shape != self.shape:
+            raise ValueError(f"data must have the grid's shape {self.shape}, got {data.shape}")
+        desc = self.description if description is None else description
+        return Volume(data, self.origin, self.spacing, description=desc)
+
+    def __repr__(self) -> str:
+        desc = f", description={self.description!r}" if self.description else ""
+        return (
+            f"Volume(shape={self.shape}, dtype={self.data.dtype}, origin={tuple(self.origin.tolist())}, "
+            f"spacing={tuple(self.spacing.tolist())}{desc})"
+        )
+
+
+def as_volume(volume, name: str = "volume", *, ndim=(2, 3), spacing=None, origin=None) -> Volume:
+    """Accept a :class:`Volume` or a plain array (with optional ``spacing``/``origin``)."""
+    if isinstance(volume, Volume):
+        if spacing is not None or origin is not None:
+            raise TypeError(f"{name} is a Volume: give spacing/origin when creating it, not here")
+        vol = volume
+    else:
+        vol = Volume(as_field(volume, name, ndim=(2, 3)), origin=origin, spacing=spacing)
+    allowed = (ndim,) if isinstance(ndim, int) else tuple(ndim)
+    if vol.ndim not in allowed:
+        want = " or ".join(f"{d}D" for d in allowed)
+        raise ValueError(f"{name} must be a {want} field, got {vol.ndim}D with shape {vol.shape}")
+    return vol
+
+
+def trilinear(volume, points, *, outside: float = np.nan) -> np.ndarray | float:
+    """Interpolate a 3D field trilinearly at arbitrary world points.
+
+    Parameters
+    ----------
+    volume : Volume or array_like (nx, ny, nz)
+        The sampled field (a plain array means origin 0 and spacing 1).
+    points : array_like, shape (..., 3)
+        World coordinates.
+    outside : float, optional
+        Value returned for points outside the grid's bounds. Default NaN.
+
+    Returns
+    -------
+    values : ndarray of float64, shape (...)
+        A float for a single point of shape (3,).
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> x, y, z = np.meshgrid(*[np.arange(4.0)] * 3, indexing="ij")
+    >>> float(trilinear(2 * x + y - z, [1.5, 0.25, 2.0]))
+    1.25
+    """
+    vol = as_volume(volume, ndim=3)
+    pts, lead = as_points(points, 3)
+    if not isinstance(outside, int | float | np.number):
+        raise TypeError(f"outside must be a number, got {type(outside).__name__}")
+    index = (pts - vol.origin) / vol.spacing
+    out = np.empty(len(index), dtype=np.float64)
+    _k.trilinear_kernel(vol.data, index, float(outside), out)
+    out = out.reshape(lead)
+    return float(out) if out.ndim == 0 else out
+
+
+def gradient(volume) -> np.ndarray:
+    """Central-difference gradient of a 2D or 3D field, one-sided on the border.
+
+    Inside: ``(f[i+1] - f[i-1]) / (2 h)``; on the first and last sample of an axis the forward
+    or backward difference ``(f[1] - f[0]) / h``. This is what ``numpy.gradient`` computes with
+    ``edge_order=1``, stacked on a last axis.
+
+    Parameters
+    ----------
+    volume : Volume or array_like (nx, ny[, nz])
+
+    Returns
+    -------
+    grad : ndarray, shape ``volume.shape + (ndim,)``
+        float32 for float32 data (memory), float64 otherwise.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> g = gradient(Volume(np.arange(5.0)[:, None, None] ** 2 * np.ones((5, 2, 2)), spacing=0.5))
+    >>> g[:, 0, 0, 0]
+    array([ 2.,  8., 16., 24., 28.])
+    """
+    vol = as_volume(volume)
+    dtype = np.float32 if vol.data.dtype == np.float32 else np.float64
+    out = np.empty(vol.shape + (vol.ndim,), dtype=dtype)
+    data = vol.data if vol.data.dtype.kind == "f" else vol.data.astype(np.float64)
+    kernel = _k.gradient3_kernel if vol.ndim == 3 else _k.gradient2_kernel
+    kernel(data, vol.spacing, out)
+    return out

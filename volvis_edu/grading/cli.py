@@ -1,0 +1,72 @@
+"""``volvis-edu grade`` and ``volvis-edu release``."""
+
+from __future__ import annotations
+
+import argparse
+import os
+import sys
+from pathlib import Path
+
+DESCRIPTION = """Grade submissions: notebooks (cells tagged 'exercise') or .py files. A folder holds one
+submission per file, or one sub-folder per student. Student code runs in a separate, limited worker
+process; the grader always writes its report. Hidden cases need a secret seed: --seed-file FILE, or
+the environment variable VOLVIS_EDU_SEED (--seed works too, but is visible in the process list)."""
+
+RELEASE_DESCRIPTION = """Write lessons/ from solutions/: solution blocks (### BEGIN SOLUTION ... ### END SOLUTION)
+become stubs raising NotImplementedError; cells tagged 'instructor' are removed; outputs are stripped.
+With --check nothing is written and the exit status is 1 when lessons/ is out of date."""
+
+
+def configure_grade_parser(p: argparse.ArgumentParser) -> None:
+    p.add_argument("submissions", nargs="+", help="notebooks, .py files or folders of them")
+    p.add_argument("--lesson", help="lesson number NN (default: from the file name or notebook metadata)")
+    p.add_argument("--seed", help="secret seed for the hidden cases (prefer --seed-file or VOLVIS_EDU_SEED)")
+    p.add_argument("--seed-file", help="file holding the secret seed")
+    p.add_argument("--format", choices=["text", "json", "gradescope", "csv"], default="text")
+    p.add_argument("--out", help="write the report here (default: standard output)")
+    p.add_argument("--jobs", type=int, default=1, help="submissions graded at once")
+    p.add_argument("--timeout", type=float, default=900.0, help="seconds one submission may take in all")
+    p.add_argument("--no-sandbox", action="store_true",
+                   help="no namespaces and no uid drop (rlimits, timeouts and the import blocker stay)")
+
+
+def configure_release_parser(p: argparse.ArgumentParser) -> None:
+    p.add_argument("--check", action="store_true", help="only check that lessons/ is up to date")
+    p.add_argument("--solutions", help="solutions folder (default: the checkout's solutions/)")
+    p.add_argument("--lessons", help="lessons folder (default: the checkout's lessons/)")
+
+
+def run_release(args: argparse.Namespace) -> int:
+    from .._paths import lessons_dir, solutions_dir
+    from .release import release
+
+    solutions = Path(args.solutions) if args.solutions else solutions_dir()
+    lessons = Path(args.lessons) if args.lessons else lessons_dir()
+    stale = release(solutions, lessons, check=args.check)
+    if args.check:
+        if stale:
+            print("lessons/ is out of date; run `volvis-edu release`:\n  " + "\n  ".join(stale), file=sys.stderr)
+            return 1
+        print(f"lessons/ is up to date ({len(list(solutions.glob('*.ipynb')))} notebooks)")
+        return 0
+    print(f"wrote {len(stale)} lesson(s)" + (": " + ", ".join(stale) if stale else " (all were up to date)"))
+    return 0
+
+
+def run_grade(args: argparse.Namespace) -> int:
+    from .grader import grade_all, write_report
+
+    seed = args.seed
+    if args.seed_file:
+        seed = Path(args.seed_file).read_text().strip()
+    if seed is None:
+        seed = os.environ.get("VOLVIS_EDU_SEED") or None
+    results = grade_all(args.submissions, lesson=args.lesson, seed=seed, jobs=args.jobs, timeout=args.timeout,
+                        sandbox=not args.no_sandbox, progress=args.format != "text" or args.out is not None)
+    text = write_report(results, args.format)
+    if args.out:
+        Path(args.out).write_text(text, encoding="utf-8")
+        print(f"wrote {args.out} ({len(results)} submission(s))", file=sys.stderr)
+    else:
+        sys.stdout.write(text)
+    return 0

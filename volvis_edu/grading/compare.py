@@ -1,0 +1,85 @@
+"""Comparators: does an answer match the expected value, and if not, what differs?
+
+A comparator returns a :class:`Verdict` whose message a student can act on ("shape (4, 4)
+where (5, 5) was expected", "largest difference 0.25 at index (2, 1): 1.5 instead of 1.25").
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from dataclasses import dataclass
+
+import numpy as np
+
+
+@dataclass(frozen=True)
+class Verdict:
+    ok: bool
+    message: str = ""
+
+
+Comparator = Callable[[object, object], Verdict]
+
+
+def _as_numeric(value, what: str):
+    if isinstance(value, bool | int | float | np.number | np.ndarray | list | tuple):
+        try:
+            arr = np.asarray(value, dtype=np.float64)
+        except (TypeError, ValueError):
+            return None, f"{what} is not numeric"
+        return arr, ""
+    return None, f"{what} is a {type(value).__name__}, not a number or an array"
+
+
+def close(rtol: float = 1e-6, atol: float = 1e-9) -> Comparator:
+    """Numbers or arrays equal within ``atol + rtol * |expected|``, same shape."""
+
+    def compare(answer, expected) -> Verdict:
+        exp, _ = _as_numeric(expected, "expected")
+        got, problem = _as_numeric(answer, "your answer")
+        if got is None:
+            return Verdict(False, problem)
+        if got.shape != exp.shape:
+            if got.size == exp.size == 1:
+                got = got.reshape(exp.shape)
+            else:
+                return Verdict(False, f"your answer has shape {got.shape}, expected shape {exp.shape}")
+        finite = np.isfinite(exp)
+        if not np.array_equal(np.isfinite(got), finite):
+            bad = np.argwhere(np.isfinite(got) != finite)
+            where = tuple(int(i) for i in bad[0]) if exp.ndim else ()
+            return Verdict(False, f"non-finite values where finite ones were expected (or the reverse), e.g. at {where}")
+        diff = np.where(finite, np.abs(got - np.where(finite, exp, 0)), 0.0)
+        tol = atol + rtol * np.abs(np.where(finite, exp, 0))
+        if (diff <= tol).all():
+            return Verdict(True)
+        if exp.ndim == 0:
+            return Verdict(False, f"got {got.item():.6g}, expected {exp.item():.6g}")
+        worst = np.unravel_index(int(np.argmax(diff - tol)), exp.shape)
+        wrong = int((diff > tol).sum())
+        return Verdict(False, f"{wrong} of {exp.size} values differ; the largest difference is {diff[worst]:.3g} "
+                              f"at index {tuple(int(i) for i in worst)}: {got[worst]:.6g} instead of {exp[worst]:.6g}")
+
+    return compare
+
+
+def exact() -> Comparator:
+    """Equal values (integers, labels, case indices), same shape."""
+
+    def compare(answer, expected) -> Verdict:
+        exp = np.asarray(expected)
+        got, problem = _as_numeric(answer, "your answer")
+        if got is None:
+            return Verdict(False, problem)
+        if got.shape != exp.shape:
+            return Verdict(False, f"your answer has shape {got.shape}, expected shape {exp.shape}")
+        if np.array_equal(got, exp):
+            return Verdict(True)
+        if exp.ndim == 0:
+            return Verdict(False, f"got {got.item():g}, expected {exp.item():g}")
+        wrong = np.argwhere(got != exp)
+        first = tuple(int(i) for i in wrong[0])
+        return Verdict(False, f"{len(wrong)} of {exp.size} values differ, first at index {first}: "
+                              f"{got[first]:g} instead of {exp[first]:g}")
+
+    return compare

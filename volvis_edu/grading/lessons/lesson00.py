@@ -1,0 +1,269 @@
+"""Lesson 00 — scalar fields: trilinear interpolation and central-difference gradients."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from ... import fields
+from ..compare import close
+from ..exercise import Case, Exercise, Mistake
+from ..registry import register
+
+# ---------------------------------------------------------------------------------------------
+# 00.trilinear_cell — interpolate inside one cell from its 8 corner values
+# ---------------------------------------------------------------------------------------------
+
+
+def _trilinear_cell_reference(corners, u, v, w):
+    corners = np.asarray(corners, dtype=np.float64)
+    return fields.trilinear(fields.Volume(corners), np.array([u, v, w], dtype=np.float64))
+
+
+def _blend(corners, wx, wy, wz):
+    """sum over corners of corners[a, b, c] * wx[a] * wy[b] * wz[c]."""
+    c = np.asarray(corners, dtype=np.float64)
+    return float(np.einsum("abc,a,b,c->", c, np.asarray(wx), np.asarray(wy), np.asarray(wz)))
+
+
+def _cell_cases():
+    # A linear field f = 1 + 2x - y + 3z is reproduced exactly by trilinear interpolation.
+    a, b, c = np.meshgrid([0.0, 1.0], [0.0, 1.0], [0.0, 1.0], indexing="ij")
+    linear = 1 + 2 * a - b + 3 * c
+    one_hot = np.zeros((2, 2, 2))
+    one_hot[1, 0, 0] = 1.0  # only the corner at x=1, y=0, z=0 is set: isolates one weight
+    saddle = np.array([[[0.0, 1.0], [1.0, 0.0]], [[1.0, 0.0], [0.0, 1.0]]])
+    return [
+        Case("linear field at (0.25, 0.5, 0.75)", (linear, 0.25, 0.5, 0.75)),
+        Case("one corner set, point (0.3, 0.6, 0.1)", (one_hot, 0.3, 0.6, 0.1)),
+        Case("at a corner (u, v, w) = (1, 1, 0)", (saddle * 3 + 1, 1.0, 1.0, 0.0)),
+        Case("checkerboard corners, centre", (saddle, 0.5, 0.5, 0.5)),
+        Case("asymmetric corners, (0.9, 0.2, 0.4)", (np.arange(8.0).reshape(2, 2, 2) ** 1.5, 0.9, 0.2, 0.4)),
+    ]
+
+
+def _cell_hidden(rng):
+    cases = []
+    for k in range(6):
+        corners = rng.normal(size=(2, 2, 2)) * 10
+        u, v, w = rng.uniform(0, 1, size=3)
+        cases.append(Case(f"random cell {k}", (corners, float(u), float(v), float(w))))
+    return cases
+
+
+register(Exercise(
+    id="00.trilinear_cell",
+    function="trilinear_cell",
+    signature="trilinear_cell(corners, u, v, w) -> float",
+    points=3,
+    summary="value at local coordinates (u, v, w) in [0, 1]^3 of a cell whose corner values are "
+            "corners[a, b, c] (corner at x = a, y = b, z = c)",
+    reference=_trilinear_cell_reference,
+    public_cases=_cell_cases,
+    hidden_cases=_cell_hidden,
+    compare=close(rtol=1e-9, atol=1e-9),
+    mistakes=[
+        Mistake("weights swapped", lambda c, u, v, w: _blend(c, [u, 1 - u], [v, 1 - v], [w, 1 - w]),
+                "the weights are swapped: the corner at a = 1 gets weight u and the one at a = 0 gets "
+                "1 - u (a corner's weight grows as the point moves toward it)"),
+        Mistake("axes mixed up", lambda c, u, v, w: _blend(c, [1 - w, w], [1 - v, v], [1 - u, u]),
+                "u, v, w are applied to the wrong axes: u belongs to the first index of corners "
+                "(x), v to the second (y), w to the third (z)"),
+        Mistake("nearest corner", lambda c, u, v, w: float(np.asarray(c)[round(u), round(v), round(w)]),
+                "that is the value of the nearest corner; trilinear interpolation blends all eight corners"),
+        Mistake("plain average", lambda c, u, v, w: float(np.mean(c)),
+                "that is the average of the corners; each corner's weight must depend on (u, v, w), "
+                "e.g. (1 - u)(1 - v)(1 - w) for the corner at (0, 0, 0)"),
+        Mistake("only along x", lambda c, u, v, w: _blend(c, [1 - u, u], [1, 0], [1, 0]),
+                "you interpolated along x only; after blending along x, blend the results along y, then along z"),
+    ],
+    generic_hint="write the value as a sum over the 8 corners of corners[a, b, c] times a weight that is "
+                 "u or 1 - u along x (and likewise v, w): the weights must sum to 1",
+))
+
+# ---------------------------------------------------------------------------------------------
+# 00.sample_trilinear — find the cell of a world point, then interpolate in it
+# ---------------------------------------------------------------------------------------------
+
+
+def _sample_reference(data, origin, spacing, point):
+    vol = fields.Volume(np.asarray(data, dtype=np.float64), origin=origin, spacing=spacing)
+    return fields.trilinear(vol, np.asarray(point, dtype=np.float64))
+
+
+def _sample_local(data, index):
+    """Trilinear value at fractional index coordinates (cell clamped), for the mistakes below."""
+    data = np.asarray(data, dtype=np.float64)
+    idx = np.asarray(index, dtype=np.float64)
+    cell = np.clip(np.floor(idx).astype(int), 0, np.array(data.shape) - 2)
+    t = idx - cell
+    corners = data[cell[0]:cell[0] + 2, cell[1]:cell[1] + 2, cell[2]:cell[2] + 2]
+    return _blend(corners, [1 - t[0], t[0]], [1 - t[1], t[1]], [1 - t[2], t[2]])
+
+
+def _sample_cases():
+    x, y, z = np.meshgrid(np.arange(4.0), np.arange(5.0), np.arange(3.0), indexing="ij")
+    linear = 0.5 + x - 2 * y + 0.25 * z
+    wavy = np.sin(x) * np.cos(0.7 * y) + z ** 2
+    return [
+        Case("linear field, unit grid", (linear, (0.0, 0.0, 0.0), (1.0, 1.0, 1.0), (1.5, 2.25, 0.5))),
+        Case("shifted origin", (wavy, (-1.0, 2.0, 0.5), (1.0, 1.0, 1.0), (0.2, 4.7, 1.9))),
+        Case("anisotropic spacing", (wavy, (0.0, 0.0, 0.0), (0.5, 2.0, 0.25), (0.8, 5.5, 0.3))),
+        Case("point on the last sample", (wavy, (0.0, 0.0, 0.0), (1.0, 1.0, 1.0), (3.0, 4.0, 2.0))),
+        Case("origin and spacing together", (linear, (10.0, -3.0, 1.0), (0.1, 0.5, 2.0), (10.15, -1.2, 4.5))),
+    ]
+
+
+def _sample_hidden(rng):
+    from datasets_gen import smooth_noise
+
+    cases = []
+    for k in range(5):
+        shape = tuple(int(n) for n in rng.integers(3, 9, size=3))
+        data = np.asarray(smooth_noise(size=shape, seed=int(rng.integers(1 << 30)), sigma=1.5).data, np.float64)
+        origin = tuple(float(o) for o in rng.uniform(-5, 5, size=3))
+        spacing = tuple(float(h) for h in rng.uniform(0.2, 3, size=3))
+        frac = rng.uniform(0, 1, size=3) * (np.array(shape) - 1)
+        point = tuple(float(o + f * h) for o, f, h in zip(origin, frac, spacing, strict=True))
+        cases.append(Case(f"random grid {k}", (data, origin, spacing, point)))
+    return cases
+
+
+register(Exercise(
+    id="00.sample_trilinear",
+    function="sample_trilinear",
+    signature="sample_trilinear(data, origin, spacing, point) -> float",
+    points=3,
+    summary="trilinear value of the field data (samples at origin + (i, j, k) * spacing) at a world point",
+    reference=_sample_reference,
+    public_cases=_sample_cases,
+    hidden_cases=_sample_hidden,
+    compare=close(rtol=1e-9, atol=1e-9),
+    mistakes=[
+        Mistake("origin ignored",
+                lambda d, o, h, p: _sample_local(d, np.asarray(p) / np.asarray(h)),
+                "the origin is ignored: the index coordinate is (point - origin) / spacing"),
+        Mistake("multiplied by spacing",
+                lambda d, o, h, p: _sample_local(d, (np.asarray(p) - o) * np.asarray(h)),
+                "divide by the spacing to go from world to index coordinates, do not multiply"),
+        Mistake("spacing ignored",
+                lambda d, o, h, p: _sample_local(d, np.asarray(p) - np.asarray(o)),
+                "the spacing is ignored: samples are spacing apart, so index = (point - origin) / spacing"),
+        Mistake("nearest sample",
+                lambda d, o, h, p: float(np.asarray(d, float)[tuple(np.clip(np.rint((np.asarray(p) - o) / h).astype(int),
+                                                                             0, np.array(np.shape(d)) - 1))]),
+                "that is the nearest sample's value; interpolate between the 8 corners of the cell"),
+    ],
+    generic_hint="compute the fractional index t = (point - origin) / spacing, the cell i = floor(t) "
+                 "(at most n - 2 on each axis), the local coordinates t - i, then interpolate in that cell",
+))
+
+# ---------------------------------------------------------------------------------------------
+# 00.central_gradient — the gradient of a sampled field by central differences
+# ---------------------------------------------------------------------------------------------
+
+
+def _gradient_reference(f, spacing):
+    return fields.gradient(fields.Volume(np.asarray(f, dtype=np.float64), spacing=spacing))
+
+
+def _numpy_gradient(f, spacing, **kw):
+    f = np.asarray(f, dtype=np.float64)
+    return np.stack(np.gradient(f, *[float(h) for h in spacing], **kw), axis=-1)
+
+
+def _no_half(f, spacing):
+    g = _numpy_gradient(f, spacing)
+    for axis in range(3):
+        sl = [slice(None)] * 3
+        sl[axis] = slice(1, -1)
+        g[(*sl, axis)] *= 2.0
+    return g
+
+
+def _forward_everywhere(f, spacing):
+    f = np.asarray(f, dtype=np.float64)
+    out = np.empty(f.shape + (3,))
+    for axis in range(3):
+        d = np.diff(f, axis=axis) / spacing[axis]
+        last = np.take(d, [-1], axis=axis)
+        out[..., axis] = np.concatenate([d, last], axis=axis)
+    return out
+
+
+def _periodic(f, spacing):
+    f = np.asarray(f, dtype=np.float64)
+    return np.stack([(np.roll(f, -1, axis=a) - np.roll(f, 1, axis=a)) / (2 * spacing[a]) for a in range(3)], -1)
+
+
+def _gradient_cases():
+    x, y, z = np.meshgrid(np.arange(5.0), np.arange(4.0), np.arange(6.0), indexing="ij")
+    return [
+        Case("linear field 2x - y + 0.5z, unit spacing", (2 * x - y + 0.5 * z, (1.0, 1.0, 1.0))),
+        Case("quadratic x^2 + yz, unit spacing", (x ** 2 + y * z, (1.0, 1.0, 1.0))),
+        Case("quadratic, spacing (0.5, 2, 1)", (x ** 2 + y * z, (0.5, 2.0, 1.0))),
+        Case("sin(x) cos(y) + z^3, spacing 0.25", (np.sin(x) * np.cos(y) + z ** 3, (0.25, 0.25, 0.25))),
+    ]
+
+
+def _gradient_hidden(rng):
+    from datasets_gen import smooth_noise
+
+    cases = []
+    for k in range(4):
+        shape = tuple(int(n) for n in rng.integers(3, 10, size=3))
+        data = np.asarray(smooth_noise(size=shape, seed=int(rng.integers(1 << 30)), sigma=1.5).data, np.float64)
+        spacing = tuple(float(h) for h in rng.uniform(0.2, 3.0, size=3))
+        cases.append(Case(f"smooth noise {shape}", (data, spacing)))
+    return cases
+
+
+def _gradient_picture(case, answer, expected):
+    import matplotlib.pyplot as plt
+
+    answer = np.asarray(answer, dtype=np.float64)
+    if answer.shape != np.shape(expected):
+        return None
+    k = expected.shape[2] // 2
+    fig, axes = plt.subplots(1, 3, figsize=(9, 2.8), constrained_layout=True)
+    lo, hi = float(expected[..., 0].min()), float(expected[..., 0].max())
+    for ax, img, title in zip(axes, (answer[:, :, k, 0], expected[:, :, k, 0], answer[:, :, k, 0] - expected[:, :, k, 0]),
+                              ("yours: df/dx", "reference: df/dx", "yours - reference"), strict=True):
+        im = ax.imshow(img.T, origin="lower", cmap="RdBu_r" if "-" in title else "viridis",
+                       vmin=None if "-" in title else lo, vmax=None if "-" in title else hi)
+        ax.set_title(title)
+        ax.set_xlabel("i (x)")
+        ax.set_ylabel("j (y)")
+        fig.colorbar(im, ax=ax, shrink=0.8)
+    fig.suptitle(f"{case.name}: slice k = {k}")
+    return fig
+
+
+register(Exercise(
+    id="00.central_gradient",
+    function="central_gradient",
+    signature="central_gradient(f, spacing) -> array of shape f.shape + (3,)",
+    points=4,
+    summary="gradient of a 3D field: central differences inside, one-sided differences on the border",
+    reference=_gradient_reference,
+    public_cases=_gradient_cases,
+    hidden_cases=_gradient_hidden,
+    compare=close(rtol=1e-9, atol=1e-9),
+    mistakes=[
+        Mistake("no 1/2", _no_half,
+                "inside, divide the central difference f[i+1] - f[i-1] by 2h: it spans two spacings"),
+        Mistake("forward everywhere", _forward_everywhere,
+                "you used one-sided differences everywhere; use central differences (f[i+1] - f[i-1]) / 2h "
+                "inside and one-sided ones only on the first and last sample"),
+        Mistake("periodic border", _periodic,
+                "on the border the neighbour outside the grid does not exist (np.roll wraps around to the "
+                "other side); use (f[1] - f[0]) / h and (f[n-1] - f[n-2]) / h there"),
+        Mistake("spacing ignored", lambda f, h: _numpy_gradient(f, (1.0, 1.0, 1.0)),
+                "divide by the spacing of each axis: spacing[0] for d/dx, spacing[1] for d/dy, spacing[2] for d/dz"),
+        Mistake("second-order border", lambda f, h: _numpy_gradient(f, h, edge_order=2),
+                "inside you are right; on the border use the simple one-sided difference (f[1] - f[0]) / h, "
+                "not a second-order formula"),
+    ],
+    generic_hint="component a of the answer is the derivative along axis a of f; check the interior with "
+                 "a linear field first: its gradient is the same constant everywhere",
+    picture=_gradient_picture,
+))

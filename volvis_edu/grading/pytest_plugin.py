@@ -1,0 +1,225 @@
+"""The pytest side of grading: exercise checks as pytest tests, points, and the results file.
+
+``tests/conftest.py`` loads this plugin. A grader module in ``tests/graders/`` says which lesson
+it grades and turns declarations into tests::
+
+    LESSON = "00"
+    test_trilinear_cell = exercise_test("00.trilinear_cell")
+
+Run plainly (``pytest tests/graders``) the implementation under test is the lesson's solution
+notebook and every check must pass. With ``--submission PATH`` it is a student's notebook or
+``.py`` file, run in the worker; ``--grading-results FILE`` writes points and feedback as JSON.
+Hidden cases are added when the grader has a secret seed (``VOLVIS_EDU_SEED`` or the file named
+by ``VOLVIS_EDU_SEED_FILE``); the seed stays in this process and never reaches the worker.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+import os
+import time
+from pathlib import Path
+
+import pytest
+
+from .exercise import Case, Exercise, Outcome
+from .registry import get_exercise
+from .sandbox import DEFAULT_BLOCKED, Limits, Session
+from .submission import load_submission
+
+SEED_ENV = "VOLVIS_EDU_SEED"
+SEED_FILE_ENV = "VOLVIS_EDU_SEED_FILE"
+_STATE_KEY = pytest.StashKey[dict]()
+
+
+def grading_seed() -> int | None:
+    """The secret seed, if the grader was given one (a number, or any text, hashed)."""
+    text = os.environ.get(SEED_ENV)
+    path = os.environ.get(SEED_FILE_ENV)
+    if not text and path:
+        text = Path(path).read_text().strip()
+    if not text:
+        return None
+    try:
+        return int(text)
+    except ValueError:
+        return int.from_bytes(hashlib.sha256(text.encode()).digest()[:8], "little")
+
+
+def pytest_addoption(parser):
+    group = parser.getgroup("volvis-edu grading")
+    group.addoption("--submission", default=None, help="notebook or .py file to grade (default: the solutions)")
+    group.addoption("--student", default=None, help="the student's name in the results")
+    group.addoption("--grading-results", default=None, help="write points and feedback as JSON here")
+    group.addoption("--no-sandbox", action="store_true", help="no namespaces and no uid drop for the worker")
+
+
+def pytest_configure(config):
+    config.addinivalue_line("markers", "points(n): points of a grader check")
+    config.addinivalue_line("markers", "exercise(id): the exercise a grader check belongs to")
+    config.stash[_STATE_KEY] = {"records": [], "sessions": {}, "started": time.time()}
+
+
+class Graded:
+    """The implementation under test: a submission's functions, called in the worker."""
+
+    def __init__(self, submission, session: Session, is_solution: bool):
+        self.submission = submission
+        self.session = session
+        self.is_solution = is_solution
+
+    def run(self, exercise: Exercise, case: Case) -> Outcome:
+        if self.submission.problem:
+            return Outcome(case, "missing", self.submission.problem)
+        args, kwargs = case.copy_args()
+        result = self.session.call(exercise.function, args, kwargs)
+        if result.status == "missing":
+            index = self.submission.cell_defining(exercise.function)
+            broken = {r.index: r for r in self.session.cell_reports if r.error}
+            if index is not None and index in broken:
+                return Outcome(case, "error", f"the cell defining {exercise.function} failed: {broken[index].error}",
+                               "fix this error first: the function never got defined", result.output)
+            return exercise.judge(case, "missing", output=result.output)
+        return exercise.judge(case, result.status, result.value, error=result.error, output=result.output)
+
+
+def _solution_path(lesson: str) -> Path:
+    from .._paths import solutions_dir
+
+    found = sorted(solutions_dir().glob(f"{lesson}_*.ipynb"))
+    if not found:
+        raise FileNotFoundError(f"no solution notebook solutions/{lesson}_*.ipynb")
+    return found[0]
+
+
+@pytest.fixture(scope="module")
+def graded(request) -> Graded:
+    lesson = getattr(request.module, "LESSON", None)
+    if lesson is None:
+        raise pytest.UsageError(f"{request.module.__name__} must set LESSON = 'NN'")
+    config = request.config
+    path = config.getoption("--submission")
+    is_solution = path is None
+    sub = load_submission(Path(path) if path else _solution_path(lesson), student=config.getoption("--student"))
+    timeout = max((ex.timeout for ex in _module_exercises(request.module)), default=10.0)
+    session = Session(sub.cells, blocked=DEFAULT_BLOCKED, limits=Limits(call_timeout=timeout),
+                      isolate=not config.getoption("--no-sandbox"))
+    state = config.stash[_STATE_KEY]
+    state["sessions"][lesson] = (sub, session)
+    yield Graded(sub, session, is_solution)
+    session.close()
+
+
+def _module_exercises(module) -> list[Exercise]:
+    return [getattr(obj, "_volvis_exercise") for obj in vars(module).values() if hasattr(obj, "_volvis_exercise")]
+
+
+def exercise_test(exercise_id: str):
+    """A pytest test running one declared exercise on every case (public, and hidden with a seed)."""
+    exercise = get_exercise(exercise_id)
+    cases = exercise.cases(grading_seed())
+
+    @pytest.mark.exercise(exercise.id)
+    @pytest.mark.points(exercise.points)
+    @pytest.mark.parametrize("case", cases, ids=[c.name for c in cases])
+    def test(graded: Graded, case: Case, record_property):
+        outcome = graded.run(exercise, case)
+        record_property("volvis_outcome", {"status": outcome.status, "message": outcome.message,
+                                           "hint": outcome.hint, "output": outcome.output,
+                                           "case": case.name, "hidden": case.hidden})
+        if not outcome.passed:
+            pytest.fail(outcome.feedback(), pytrace=False)
+
+    test.__name__ = f"test_{exercise.function}"
+    test.__doc__ = exercise.summary
+    test._volvis_exercise = exercise
+    return test
+
+
+@pytest.hookimpl(tryfirst=True)
+def pytest_collection_modifyitems(session, config, items):
+    for item in items:
+        points = item.get_closest_marker("points")
+        ex_marker = item.get_closest_marker("exercise")
+        item._volvis_meta = {
+            "exercise": ex_marker.args[0] if ex_marker else item.originalname or item.name,
+            "points": float(points.args[0]) if points else 0.0,
+            "module": item.module.__name__ if item.module else "",
+        }
+
+
+@pytest.hookimpl(hookwrapper=True)
+def pytest_runtest_makereport(item, call):
+    outcome = yield
+    report = outcome.get_result()
+    meta = getattr(item, "_volvis_meta", None)
+    if meta is None or meta["points"] <= 0:
+        return
+    if report.when == "call" or (report.when == "setup" and not report.passed):
+        record = {"exercise": meta["exercise"], "points": meta["points"], "passed": report.passed,
+                  "name": item.name}
+        for key, value in item.user_properties:
+            if key == "volvis_outcome":
+                record.update(value)
+        if not report.passed and "message" not in record:
+            record["status"] = "error"
+            record["message"] = str(report.longreprtext)[-1500:]
+        item.config.stash[_STATE_KEY]["records"].append(record)
+
+
+def build_results(config) -> dict:
+    """Points per exercise: its points shared equally by its cases."""
+    state = config.stash[_STATE_KEY]
+    exercises: dict[str, dict] = {}
+    for rec in state["records"]:
+        entry = exercises.setdefault(rec["exercise"], {"id": rec["exercise"], "max_score": rec["points"], "cases": []})
+        entry["cases"].append({k: rec.get(k) for k in ("case", "name", "passed", "status", "message", "hint",
+                                                        "output", "hidden")})
+    for entry in exercises.values():
+        n = len(entry["cases"])
+        passed = sum(1 for c in entry["cases"] if c["passed"])
+        entry["score"] = round(entry["max_score"] * passed / n, 4) if n else 0.0
+        try:
+            ex = get_exercise(entry["id"])
+            entry["function"], entry["summary"] = ex.function, ex.summary
+        except KeyError:
+            entry["function"], entry["summary"] = entry["id"], ""
+    cell_errors, protections, student, submission, problem = [], "", None, None, ""
+    for sub, session in state["sessions"].values():
+        student, submission, problem = sub.student, str(sub.path), sub.problem
+        if session.first is not None:
+            protections = session.first.protections.summary()
+            cell_errors = [{"cell": r.index, "error": r.error} for r in session.first.cell_reports if r.error]
+    return {
+        "student": student,
+        "submission": submission,
+        "problem": problem,
+        "score": round(sum(e["score"] for e in exercises.values()), 4),
+        "max_score": round(sum(e["max_score"] for e in exercises.values()), 4),
+        "exercises": list(exercises.values()),
+        "cell_errors": cell_errors,
+        "protections": protections,
+        "hidden_cases": grading_seed() is not None,
+        "seconds": round(time.time() - state["started"], 2),
+    }
+
+
+def pytest_sessionfinish(session, exitstatus):
+    config = session.config
+    path = config.getoption("--grading-results", None)
+    if path:
+        Path(path).write_text(json.dumps(build_results(config), indent=1))
+
+
+def pytest_terminal_summary(terminalreporter, exitstatus, config):
+    results = build_results(config)
+    if not results["exercises"]:
+        return
+    tr = terminalreporter
+    tr.section("volvis-edu points")
+    for ex in results["exercises"]:
+        tr.write_line(f"{ex['id']:<28} {ex['score']:>6.2f} / {ex['max_score']:<5g} {ex.get('summary', '')[:60]}")
+    tr.write_line(f"{'total':<28} {results['score']:>6.2f} / {results['max_score']:<5g}")
+    if results["protections"]:
+        tr.write_line(f"worker protections: {results['protections']}")

@@ -1,0 +1,94 @@
+"""``volvis-edu release``: write ``lessons/`` from ``solutions/``.
+
+- every block between ``### BEGIN SOLUTION`` and ``### END SOLUTION`` becomes
+  ``raise NotImplementedError(...)`` at the block's indentation (nbgrader's convention);
+- cells tagged ``instructor`` (or ``solution-only``) are removed;
+- outputs and execution counts are stripped, so lessons are committed clean.
+
+``--check`` writes nothing and fails when a lesson differs from what its solution makes.
+"""
+
+from __future__ import annotations
+
+import json
+import re
+from pathlib import Path
+
+from .submission import SOLUTION_BEGIN, SOLUTION_END
+
+REMOVE_TAGS = {"instructor", "solution-only"}
+STUB = 'raise NotImplementedError("write this part, then run the check below")'
+
+
+def strip_solutions(source: str, *, where: str = "") -> str:
+    out, inside, indent = [], False, ""
+    for number, line in enumerate(source.splitlines(keepends=True), 1):
+        stripped = line.strip()
+        if stripped.startswith(SOLUTION_BEGIN):
+            if inside:
+                raise ValueError(f"{where}: line {number}: {SOLUTION_BEGIN} inside another solution block")
+            inside = True
+            indent = re.match(r"\s*", line).group(0)
+            out.append(f"{indent}# YOUR CODE HERE\n{indent}{STUB}\n")
+            continue
+        if stripped.startswith(SOLUTION_END):
+            if not inside:
+                raise ValueError(f"{where}: line {number}: {SOLUTION_END} without {SOLUTION_BEGIN}")
+            inside = False
+            continue
+        if not inside:
+            out.append(line)
+    if inside:
+        raise ValueError(f"{where}: {SOLUTION_BEGIN} is never closed")
+    return "".join(out)
+
+
+def release_notebook(nb: dict, *, where: str = "") -> dict:
+    cells = []
+    for index, cell in enumerate(nb.get("cells", [])):
+        tags = set(cell.get("metadata", {}).get("tags", []))
+        if tags & REMOVE_TAGS:
+            continue
+        cell = json.loads(json.dumps(cell))
+        source = cell.get("source", "")
+        source = "".join(source) if isinstance(source, list) else source
+        if cell.get("cell_type") == "code":
+            source = strip_solutions(source, where=f"{where} cell {index}")
+            cell["outputs"] = []
+            cell["execution_count"] = None
+        elif SOLUTION_BEGIN in source:
+            source = strip_solutions(source, where=f"{where} cell {index}")
+        cell["source"] = source
+        cell.get("metadata", {}).pop("execution", None)
+        cells.append(cell)
+    out = dict(nb)
+    out["cells"] = cells
+    return out
+
+
+def render(nb: dict) -> str:
+    """Notebook JSON exactly as it is written (stable, so --check can compare text)."""
+    return json.dumps(nb, indent=1, ensure_ascii=False, sort_keys=True) + "\n"
+
+
+def release(solutions: Path, lessons: Path, *, check: bool = False) -> list[str]:
+    """Write (or with ``check`` compare) every lesson; returns the names that were stale."""
+    stale = []
+    sources = sorted(solutions.glob("*.ipynb"))
+    if not sources:
+        raise FileNotFoundError(f"no notebooks in {solutions}")
+    lessons.mkdir(parents=True, exist_ok=True)
+    for src in sources:
+        nb = json.loads(src.read_text(encoding="utf-8"))
+        text = render(release_notebook(nb, where=src.name))
+        dst = lessons / src.name
+        current = dst.read_text(encoding="utf-8") if dst.exists() else None
+        if current != text:
+            stale.append(src.name)
+            if not check:
+                dst.write_text(text, encoding="utf-8")
+    expected = {s.name for s in sources}
+    for extra in sorted(lessons.glob("*.ipynb")):
+        if extra.name not in expected:
+            stale.append(f"{extra.name} (no solution notebook)")
+    return stale
