@@ -6,11 +6,12 @@ import html
 import io
 import os
 import traceback
-from contextlib import redirect_stdout
+from contextlib import contextmanager, redirect_stdout
 from dataclasses import dataclass
 
 from .exercise import Exercise, Outcome
 from .registry import get_exercise
+from .worker import forbid
 
 STRICT_ENV = "VOLVIS_EDU_CHECK_STRICT"  # set by the test that runs the solution notebooks
 _MARK = {"pass": "PASS", "fail": "FAIL", "not_implemented": "TODO"}
@@ -65,13 +66,24 @@ class CheckReport:
         return (f"{head}<table><tr><th></th><th>case</th><th>what differed</th><th>hint</th></tr>{rows}</table>")
 
 
+@contextmanager
+def forbidden_functions(names):
+    """While a check runs, the functions that would do the exercise say so (as in the grader)."""
+    replaced = forbid(names)
+    try:
+        yield
+    finally:
+        for module, attr, original in replaced:
+            setattr(module, attr, original)
+
+
 def run_public_cases(exercise: Exercise, fn) -> list[Outcome]:
     outcomes = []
     for case in exercise.cases():
         args, kwargs = case.copy_args()
         printed = io.StringIO()
         try:
-            with redirect_stdout(printed):
+            with redirect_stdout(printed), forbidden_functions(exercise.forbidden):
                 answer = fn(*args, **kwargs)
         except NotImplementedError:
             outcomes.append(exercise.judge(case, "not_implemented"))

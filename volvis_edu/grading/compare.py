@@ -31,8 +31,18 @@ def _as_numeric(value, what: str):
     return None, f"{what} is a {type(value).__name__}, not a number or an array"
 
 
-def close(rtol: float = 1e-6, atol: float = 1e-9) -> Comparator:
-    """Numbers or arrays equal within ``atol + rtol * |expected|``, same shape."""
+def close(rtol: float = 1e-6, atol: float = 1e-9, *, components: str | None = None) -> Comparator:
+    """Numbers or arrays equal within ``atol + rtol * |expected|``, same shape.
+
+    ``components`` names the entries of a last axis of vectors (e.g. ``"d/dx d/dy d/dz"``), so
+    a difference is reported as "at sample (1, 0, 0), component d/dx" instead of a bare 4D index.
+    """
+    names = components.split() if components else None
+
+    def locate(index: tuple[int, ...], shape) -> str:
+        if names and len(shape) >= 2 and shape[-1] == len(names):
+            return f"at sample {index[:-1]}, component {names[index[-1]]}"
+        return f"at index {index}"
 
     def compare(answer, expected) -> Verdict:
         exp, _ = _as_numeric(expected, "expected")
@@ -57,8 +67,9 @@ def close(rtol: float = 1e-6, atol: float = 1e-9) -> Comparator:
             return Verdict(False, f"got {got.item():.6g}, expected {exp.item():.6g}")
         worst = np.unravel_index(int(np.argmax(diff - tol)), exp.shape)
         wrong = int((diff > tol).sum())
+        at = locate(tuple(int(i) for i in worst), exp.shape)
         return Verdict(False, f"{wrong} of {exp.size} values differ; the largest difference is {diff[worst]:.3g} "
-                              f"at index {tuple(int(i) for i in worst)}: {got[worst]:.6g} instead of {exp[worst]:.6g}")
+                              f"{at}: {got[worst]:.6g} instead of {exp[worst]:.6g}")
 
     return compare
 

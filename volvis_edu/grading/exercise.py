@@ -108,8 +108,15 @@ class Exercise:
         Typical wrong implementations with their hints.
     generic_hint : str
         Shown when a failing answer matches none of the mistakes.
+    error_hints : sequence of (str, str)
+        ``(words, hint)``: when a call raises an error whose text contains ``words``, the hint.
     timeout : float
         Seconds one call may take in the worker.
+    forbidden : sequence of str
+        NumPy functions that would do the exercise (``"numpy.gradient"``); the worker replaces
+        them with one that says so.
+    picture : callable (case, answer, expected) -> Figure, optional
+        Drawn by ``check`` for the first failing case, when a picture says more than numbers.
     """
 
     id: str
@@ -123,7 +130,9 @@ class Exercise:
     compare: Comparator = field(default_factory=close)
     mistakes: Sequence[Mistake] = ()
     generic_hint: str = ""
-    timeout: float = 10.0
+    error_hints: Sequence[tuple[str, str]] = ()
+    timeout: float = 5.0
+    forbidden: Sequence[str] = ()
     picture: Callable | None = None
 
     @property
@@ -159,10 +168,13 @@ class Exercise:
         verdict: Verdict = self.compare(answer, expected)
         if verdict.ok:
             return Outcome(case, "pass", output=output, answer=answer, expected=expected)
-        return Outcome(case, "fail", verdict.message, self.diagnose(case, answer), output, answer, expected)
+        hint = self.diagnose(case, answer)
+        if not hint and verdict.message.startswith("your answer has shape"):
+            hint = f"return what the signature promises: {self.signature}"
+        return Outcome(case, "fail", verdict.message, hint or self.generic_hint, output, answer, expected)
 
     def diagnose(self, case: Case, answer) -> str:
-        """The hint of the typical mistake this answer matches, or the generic hint."""
+        """The hint of the typical mistake this answer matches, or ``""``."""
         for mistake in self.mistakes:
             try:
                 args, kwargs = case.copy_args()
@@ -171,12 +183,15 @@ class Exercise:
                 continue
             if self.compare(answer, wrong).ok:
                 return mistake.hint
-        return self.generic_hint
+        return ""
 
 
 def _hint_for_exception(error: str, exercise: Exercise) -> str:
-    if "blocked while grading" in error:
-        return "write it with NumPy and plain Python; the library's version is what you are re-creating"
+    for words, hint in exercise.error_hints:
+        if words in error:
+            return hint
+    if "blocked while grading" in error or "switched off while grading" in error:
+        return "write it with NumPy array arithmetic and plain Python: a ready-made version is what you are re-creating"
     if error.startswith(("IndexError", "ValueError: operands could not be broadcast")):
         return f"check the shapes of your arrays against the signature: {exercise.signature}"
     return ""

@@ -102,9 +102,11 @@ def graded(request) -> Graded:
     path = config.getoption("--submission")
     is_solution = path is None
     sub = load_submission(Path(path) if path else _solution_path(lesson), student=config.getoption("--student"))
-    timeout = max((ex.timeout for ex in _module_exercises(request.module)), default=10.0)
+    exercises = _module_exercises(request.module)
+    timeout = max((ex.timeout for ex in exercises), default=5.0)
+    forbidden = sorted({name for ex in exercises for name in ex.forbidden})
     session = Session(sub.cells, blocked=DEFAULT_BLOCKED, limits=Limits(call_timeout=timeout),
-                      isolate=not config.getoption("--no-sandbox"))
+                      isolate=not config.getoption("--no-sandbox"), forbidden=forbidden)
     state = config.stash[_STATE_KEY]
     state["sessions"][lesson] = (sub, session)
     yield Graded(sub, session, is_solution)
@@ -143,7 +145,7 @@ def pytest_collection_modifyitems(session, config, items):
         points = item.get_closest_marker("points")
         ex_marker = item.get_closest_marker("exercise")
         item._volvis_meta = {
-            "exercise": ex_marker.args[0] if ex_marker else item.originalname or item.name,
+            "exercise": ex_marker.args[0] if ex_marker else getattr(item, "originalname", None) or item.name,
             "points": float(points.args[0]) if points else 0.0,
             "module": item.module.__name__ if item.module else "",
         }

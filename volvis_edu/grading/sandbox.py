@@ -175,9 +175,10 @@ class Worker:
     """One worker process holding one submission's functions."""
 
     def __init__(self, cells: list[tuple[int, str]], *, blocked=DEFAULT_BLOCKED, limits: Limits = Limits(),
-                 isolate: bool = True):
+                 isolate: bool = True, forbidden=()):
         self.cells = cells
         self.blocked = tuple(blocked)
+        self.forbidden = tuple(forbidden)
         self.limits = limits
         self.isolate = isolate
         self.proc: subprocess.Popen | None = None
@@ -196,8 +197,10 @@ class Worker:
         drop = os.geteuid() == 0 and self.isolate and os.environ.get(SANDBOX_ENV, "auto") != "none"
         if drop:
             os.chown(self.workdir, NOBODY, NOBODY)
-        self._stdout = open(os.path.join(self.workdir, ".stdout"), "w+b")  # noqa: SIM115
-        self._stderr = open(os.path.join(self.workdir, ".stderr"), "w+b")  # noqa: SIM115
+        # Append mode: after the grader empties a file before each call, the worker's next write
+        # lands at its new start, so every call has its own output (and its own size limit).
+        self._stdout = open(os.path.join(self.workdir, ".stdout"), "a+b")  # noqa: SIM115
+        self._stderr = open(os.path.join(self.workdir, ".stderr"), "a+b")  # noqa: SIM115
         req_r, req_w = os.pipe()
         resp_r, resp_w = os.pipe()
         cmd = [*prefix, sys.executable, "-I", str(WORKER_SCRIPT), str(req_r), str(resp_w)]
@@ -213,7 +216,8 @@ class Worker:
         lim = self.limits
         rlimits = {"cpu_seconds": lim.cpu_seconds, "memory_bytes": lim.memory_bytes, "file_bytes": lim.file_bytes}
         self._send({"op": "init", "cells": [{"index": i, "source": src} for i, src in self.cells],
-                    "blocked": list(self.blocked), "prelude": PRELUDE, "limits": rlimits,
+                    "blocked": list(self.blocked), "forbidden": list(self.forbidden), "prelude": PRELUDE,
+                    "limits": rlimits,
                     "drop_uid": NOBODY if drop else None, "drop_gid": NOBODY if drop else None})
         ready = self._receive(lim.startup_timeout)
         if not isinstance(ready, dict) or not ready.get("ready"):
@@ -281,6 +285,9 @@ class Worker:
 
     # -- calls -----------------------------------------------------------------------------
     def call(self, function: str, args=(), kwargs=None) -> CallResult:
+        for f in (self._stdout, self._stderr):
+            f.truncate(0)
+        self._out_pos = self._err_pos = 0
         start = time.perf_counter()
         try:
             self._send({"op": "call", "function": function, "args": encode_value(list(args)),
@@ -405,8 +412,10 @@ class Session:
     marked "skipped"), so one endless loop costs one timeout, not one per case.
     """
 
-    def __init__(self, cells, *, blocked=DEFAULT_BLOCKED, limits: Limits = Limits(), isolate: bool = True):
+    def __init__(self, cells, *, blocked=DEFAULT_BLOCKED, limits: Limits = Limits(), isolate: bool = True,
+                 forbidden=()):
         self.cells, self.blocked, self.limits, self.isolate = cells, blocked, limits, isolate
+        self.forbidden = tuple(forbidden)
         self.worker: Worker | None = None
         self.broken: dict[str, str] = {}
         self.first: Worker | None = None
@@ -417,7 +426,8 @@ class Session:
             if self.worker is not None:
                 self.worker.close()
                 self.restarts += 1
-            self.worker = Worker(self.cells, blocked=self.blocked, limits=self.limits, isolate=self.isolate)
+            self.worker = Worker(self.cells, blocked=self.blocked, limits=self.limits, isolate=self.isolate,
+                                 forbidden=self.forbidden)
             self.worker.start()
             if self.first is None:
                 self.first = self.worker

@@ -49,6 +49,27 @@ class Blocker:
         return None
 
 
+def forbid(names):
+    """Replace library functions that would do the exercise (``numpy.gradient``) by one that says so.
+
+    Returns what was replaced, ``(module, attribute, original)``, so an in-process check can undo it.
+    """
+    replaced = []
+    for dotted in names:
+        module_name, _, attr = dotted.rpartition(".")
+        module = sys.modules.get(module_name)
+        if module is None or not hasattr(module, attr):
+            continue
+
+        def switched_off(*args, _name=dotted, **kwargs):
+            raise RuntimeError(f"{_name} is switched off while grading: this exercise asks you to compute it "
+                               "yourself with array arithmetic")
+
+        replaced.append((module, attr, getattr(module, attr)))
+        setattr(module, attr, switched_off)
+    return replaced
+
+
 def encode(value, depth=0):
     import numpy as np
 
@@ -165,6 +186,17 @@ def stay_out_of_init():
             os._exit(128 + os.WTERMSIG(status) if os.WIFSIGNALED(status) else os.WEXITSTATUS(status))
 
 
+def reset_output_streams():
+    """Flush what the call printed; a stream whose file hit the size limit is replaced, so its
+    stuck buffer does not spill into (or break) the next call."""
+    for name, fd in (("stdout", 1), ("stderr", 2)):
+        stream = getattr(sys, name)
+        try:
+            stream.flush()
+        except Exception:
+            setattr(sys, name, open(fd, "w", closefd=False, errors="replace"))  # noqa: SIM115
+
+
 def main():
     stay_out_of_init()
     channel = Channel(int(sys.argv[1]), int(sys.argv[2]))
@@ -191,6 +223,7 @@ def main():
         except OSError:
             dropped = False
 
+    forbid(init.get("forbidden", []))
     blocker = Blocker(init.get("blocked", []))
     sys.meta_path.insert(0, blocker)
     for name in list(sys.modules):
@@ -244,8 +277,7 @@ def main():
                 "error": "".join(traceback.format_exception_only(type(exc), exc)).strip()[:2000],
                 "traceback": traceback.format_exc(limit=-4)[-4000:],
             }
-        sys.stdout.flush()
-        sys.stderr.flush()
+        reset_output_streams()
         channel.write(payload)
 
 

@@ -40,6 +40,10 @@ def show_slice(volume, axis: str | int = "z", index: int | None = None, *, ax=No
         a, b = [d for d in range(3) if d != axis]
         where = f"{_AXES[axis]} = {vol.origin[axis] + index * vol.spacing[axis]:.3g}"
     (a0, a1), (b0, b1) = vol.bounds[a], vol.bounds[b]
+    # Each pixel is one sample, centred on the sample's position: the image reaches half a
+    # spacing beyond the first and last samples.
+    ha, hb = vol.spacing[a] / 2, vol.spacing[b] / 2
+    a0, a1, b0, b1 = a0 - ha, a1 + ha, b0 - hb, b1 + hb
     if ax is None:
         _, ax = plt.subplots(figsize=(4.5, 4))
     image = ax.imshow(plane.T, origin="lower", extent=(a0, a1, b0, b1), cmap=cmap, vmin=vmin, vmax=vmax,

@@ -33,7 +33,7 @@ def _cell_cases():
     one_hot[1, 0, 0] = 1.0  # only the corner at x=1, y=0, z=0 is set: isolates one weight
     saddle = np.array([[[0.0, 1.0], [1.0, 0.0]], [[1.0, 0.0], [0.0, 1.0]]])
     return [
-        Case("linear field at (0.25, 0.5, 0.75)", (linear, 0.25, 0.5, 0.75)),
+        Case("linear field at (0.2, 0.5, 0.7)", (linear, 0.2, 0.5, 0.7)),
         Case("one corner set, point (0.3, 0.6, 0.1)", (one_hot, 0.3, 0.6, 0.1)),
         Case("at a corner (u, v, w) = (1, 1, 0)", (saddle * 3 + 1, 1.0, 1.0, 0.0)),
         Case("checkerboard corners, centre", (saddle, 0.5, 0.5, 0.5)),
@@ -75,6 +75,12 @@ register(Exercise(
                 "e.g. (1 - u)(1 - v)(1 - w) for the corner at (0, 0, 0)"),
         Mistake("only along x", lambda c, u, v, w: _blend(c, [1 - u, u], [1, 0], [1, 0]),
                 "you interpolated along x only; after blending along x, blend the results along y, then along z"),
+        Mistake("no cross terms", lambda c, u, v, w: float(
+                    np.asarray(c)[0, 0, 0] + u * (np.asarray(c)[1, 0, 0] - np.asarray(c)[0, 0, 0])
+                    + v * (np.asarray(c)[0, 1, 0] - np.asarray(c)[0, 0, 0])
+                    + w * (np.asarray(c)[0, 0, 1] - np.asarray(c)[0, 0, 0])),
+                "that is a linear function fitted to four corners; trilinear interpolation uses all eight, "
+                "with product weights such as u (1 - v) w, so it has the cross terms uv, vw, uw and uvw"),
     ],
     generic_hint="write the value as a sum over the 8 corners of corners[a, b, c] times a weight that is "
                  "u or 1 - u along x (and likewise v, w): the weights must sum to 1",
@@ -98,6 +104,10 @@ def _sample_local(data, index):
     t = idx - cell
     corners = data[cell[0]:cell[0] + 2, cell[1]:cell[1] + 2, cell[2]:cell[2] + 2]
     return _blend(corners, [1 - t[0], t[0]], [1 - t[1], t[1]], [1 - t[2], t[2]])
+
+
+_CLAMP_HINT = ("a point on the last sample has floor(t) = n - 1, and there is no cell n - 1: clamp the cell "
+               "index to at most n - 2 (its local coordinate is then 1)")
 
 
 def _sample_cases():
@@ -155,6 +165,7 @@ register(Exercise(
     ],
     generic_hint="compute the fractional index t = (point - origin) / spacing, the cell i = floor(t) "
                  "(at most n - 2 on each axis), the local coordinates t - i, then interpolate in that cell",
+    error_hints=[(words, _CLAMP_HINT) for words in ("index", "broadcast", "unpack")],
 ))
 
 # ---------------------------------------------------------------------------------------------
@@ -177,6 +188,16 @@ def _no_half(f, spacing):
         sl = [slice(None)] * 3
         sl[axis] = slice(1, -1)
         g[(*sl, axis)] *= 2.0
+    return g
+
+
+def _border_halved(f, spacing):
+    g = _numpy_gradient(f, spacing)
+    for axis in range(3):
+        for end in (0, -1):
+            sl = [slice(None)] * 3
+            sl[axis] = end
+            g[(*sl, axis)] /= 2.0
     return g
 
 
@@ -223,18 +244,22 @@ def _gradient_picture(case, answer, expected):
     answer = np.asarray(answer, dtype=np.float64)
     if answer.shape != np.shape(expected):
         return None
-    k = expected.shape[2] // 2
-    fig, axes = plt.subplots(1, 3, figsize=(9, 2.8), constrained_layout=True)
-    lo, hi = float(expected[..., 0].min()), float(expected[..., 0].max())
-    for ax, img, title in zip(axes, (answer[:, :, k, 0], expected[:, :, k, 0], answer[:, :, k, 0] - expected[:, :, k, 0]),
-                              ("yours: df/dx", "reference: df/dx", "yours - reference"), strict=True):
-        im = ax.imshow(img.T, origin="lower", cmap="RdBu_r" if "-" in title else "viridis",
-                       vmin=None if "-" in title else lo, vmax=None if "-" in title else hi)
+    error = np.abs(answer - expected)
+    i, j, k, comp = np.unravel_index(int(np.argmax(error)), error.shape)
+    name = ("df/dx", "df/dy", "df/dz")[comp]
+    mine, ref = answer[:, :, k, comp], expected[:, :, k, comp]
+    lo, hi = float(min(mine.min(), ref.min())), float(max(mine.max(), ref.max()))
+    worst = float(np.abs(mine - ref).max()) or 1.0
+    fig, axes = plt.subplots(1, 3, figsize=(9.5, 2.9), constrained_layout=True)
+    panels = ((mine, f"yours: {name}", "viridis", lo, hi), (ref, f"reference: {name}", "viridis", lo, hi),
+              (mine - ref, "yours - reference", "RdBu_r", -worst, worst))
+    for ax, (img, title, cmap, vmin, vmax) in zip(axes, panels, strict=True):
+        im = ax.imshow(img.T, origin="lower", cmap=cmap, vmin=vmin, vmax=vmax)
         ax.set_title(title)
         ax.set_xlabel("i (x)")
         ax.set_ylabel("j (y)")
         fig.colorbar(im, ax=ax, shrink=0.8)
-    fig.suptitle(f"{case.name}: slice k = {k}")
+    fig.suptitle(f"{case.name}: slice k = {k}, where your {name} is furthest off (sample {(int(i), int(j), int(k))})")
     return fig
 
 
@@ -247,7 +272,8 @@ register(Exercise(
     reference=_gradient_reference,
     public_cases=_gradient_cases,
     hidden_cases=_gradient_hidden,
-    compare=close(rtol=1e-9, atol=1e-9),
+    compare=close(rtol=1e-9, atol=1e-9, components="d/dx d/dy d/dz"),
+    forbidden=("numpy.gradient",),
     mistakes=[
         Mistake("no 1/2", _no_half,
                 "inside, divide the central difference f[i+1] - f[i-1] by 2h: it spans two spacings"),
@@ -259,6 +285,9 @@ register(Exercise(
                 "other side); use (f[1] - f[0]) / h and (f[n-1] - f[n-2]) / h there"),
         Mistake("spacing ignored", lambda f, h: _numpy_gradient(f, (1.0, 1.0, 1.0)),
                 "divide by the spacing of each axis: spacing[0] for d/dx, spacing[1] for d/dy, spacing[2] for d/dz"),
+        Mistake("border over 2h", _border_halved,
+                "inside you are right; on the border the one-sided difference spans ONE spacing: "
+                "(f[1] - f[0]) / h, not / 2h"),
         Mistake("second-order border", lambda f, h: _numpy_gradient(f, h, edge_order=2),
                 "inside you are right; on the border use the simple one-sided difference (f[1] - f[0]) / h, "
                 "not a second-order formula"),
