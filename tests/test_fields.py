@@ -20,8 +20,11 @@ def numpy_trilinear(data, index):
     for a in (0, 1):
         for b in (0, 1):
             for c in (0, 1):
-                weight = (np.where(a, t[:, 0], 1 - t[:, 0]) * np.where(b, t[:, 1], 1 - t[:, 1])
-                          * np.where(c, t[:, 2], 1 - t[:, 2]))
+                weight = (
+                    np.where(a, t[:, 0], 1 - t[:, 0])
+                    * np.where(b, t[:, 1], 1 - t[:, 1])
+                    * np.where(c, t[:, 2], 1 - t[:, 2])
+                )
                 out += weight * data[cell[:, 0] + a, cell[:, 1] + b, cell[:, 2] + c]
     return out
 
@@ -138,8 +141,11 @@ def test_trilinear_bad_input():
 
 @settings(max_examples=60, deadline=None)
 @given(
-    data=hnp.arrays(np.float64, hnp.array_shapes(min_dims=3, max_dims=3, min_side=2, max_side=5),
-                    elements=st.floats(-1e3, 1e3)),
+    data=hnp.arrays(
+        np.float64,
+        hnp.array_shapes(min_dims=3, max_dims=3, min_side=2, max_side=5),
+        elements=st.floats(-1e3, 1e3),
+    ),
     frac=st.lists(st.floats(0, 1), min_size=3, max_size=3),
 )
 def test_trilinear_properties(data, frac):
@@ -150,7 +156,7 @@ def test_trilinear_properties(data, frac):
     # ... and stays within the min/max of the cell holding the point.
     idx = np.array(frac) * (np.array(data.shape) - 1)
     cell = np.minimum(np.floor(idx).astype(int), np.array(data.shape) - 2)
-    corners = data[cell[0]:cell[0] + 2, cell[1]:cell[1] + 2, cell[2]:cell[2] + 2]
+    corners = data[cell[0] : cell[0] + 2, cell[1] : cell[1] + 2, cell[2] : cell[2] + 2]
     value = trilinear(vol, vol.index_to_world(idx))
     assert corners.min() - 1e-9 <= value <= corners.max() + 1e-9
 
@@ -164,7 +170,7 @@ def test_gradient_matches_numpy_gradient(dtype):
     vol = Volume(data, spacing=(0.5, 2.0, 1.5))
     got = gradient(vol)
     expected = np.stack(np.gradient(data.astype(np.float64), 0.5, 2.0, 1.5), axis=-1)
-    assert got.shape == data.shape + (3,)
+    assert got.shape == (*data.shape, 3)
     assert got.dtype == (np.float32 if dtype == np.float32 else np.float64)
     np.testing.assert_allclose(got, expected, rtol=1e-5 if dtype == np.float32 else 1e-12, atol=1e-3)
 
@@ -176,7 +182,7 @@ def test_gradient_exact_on_linear_and_2d():
     np.testing.assert_allclose(g[..., 1], -3)
     np.testing.assert_allclose(g[..., 2], 0.5)
     x2, y2 = np.meshgrid(np.arange(5.0), np.arange(4.0), indexing="ij")
-    g2 = gradient(Volume(x2 ** 2 + y2, spacing=(0.5, 1.0)))
+    g2 = gradient(Volume(x2**2 + y2, spacing=(0.5, 1.0)))
     assert g2.shape == (5, 4, 2)
     np.testing.assert_allclose(g2[2, 0, 0], (9 - 1) / (2 * 0.5))
     np.testing.assert_allclose(g2[0, 0, 0], (1 - 0) / 0.5)  # one-sided at the border
@@ -186,7 +192,7 @@ def test_gradient_exact_on_linear_and_2d():
 def test_gradient_second_order_inside_first_order_on_border():
     def errors(n):
         axis = np.linspace(0, 1, n)
-        x, y, z = np.meshgrid(axis, axis, axis[:3], indexing="ij")
+        x, y, _z = np.meshgrid(axis, axis, axis[:3], indexing="ij")
         g = gradient(Volume(np.sin(2 * x) * np.cos(y), spacing=axis[1]))[..., 0]
         err = np.abs(g - 2 * np.cos(2 * x) * np.cos(y))
         return err[1:-1].max(), err[[0, -1]].max()

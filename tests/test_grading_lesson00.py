@@ -24,8 +24,9 @@ def judge_source(exercise_id: str, source: str):
     hidden cases; return the fraction of cases passed and the hints given."""
     ex = get_exercise(exercise_id)
     cases = ex.cases(seed=2024)
-    with Session([(0, PRELUDE + textwrap.dedent(source))], limits=Limits(call_timeout=5),
-                 forbidden=ex.forbidden) as s:
+    with Session(
+        [(0, PRELUDE + textwrap.dedent(source))], limits=Limits(call_timeout=5), forbidden=ex.forbidden
+    ) as s:
         outcomes = []
         for case in cases:
             args, kwargs = case.copy_args()
@@ -46,30 +47,43 @@ def trilinear_cell(corners, u, v, w):
 """
 
 WRONG_CELL = {
-    "weights swapped": ("""
+    "weights swapped": (
+        """
 def trilinear_cell(corners, u, v, w):
     c = np.asarray(corners, float)
     return sum(c[a, b, d] * (1 - u if a else u) * (1 - v if b else v) * (1 - w if d else w)
                for a in (0, 1) for b in (0, 1) for d in (0, 1))
-""", "weights are swapped"),
-    "axes mixed up": ("""
+""",
+        "weights are swapped",
+    ),
+    "axes mixed up": (
+        """
 def trilinear_cell(corners, u, v, w):
     c = np.asarray(corners, float)
     return sum(c[a, b, d] * (w if a else 1 - w) * (v if b else 1 - v) * (u if d else 1 - u)
                for a in (0, 1) for b in (0, 1) for d in (0, 1))
-""", "wrong axes"),
-    "nearest corner": ("""
+""",
+        "wrong axes",
+    ),
+    "nearest corner": (
+        """
 def trilinear_cell(corners, u, v, w):
     return float(np.asarray(corners)[int(round(u)), int(round(v)), int(round(w))])
-""", "nearest corner"),
-    "average": ("""
+""",
+        "nearest corner",
+    ),
+    "average": (
+        """
 def trilinear_cell(corners, u, v, w):
     return float(np.asarray(corners).mean())
-""", "average of the corners"),
+""",
+        "average of the corners",
+    ),
 }
 
 WRONG_SAMPLE = {
-    "origin ignored": ("""
+    "origin ignored": (
+        """
 def sample_trilinear(data, origin, spacing, point):
     data = np.asarray(data, float)
     t = np.asarray(point, float) / np.asarray(spacing, float)
@@ -79,8 +93,11 @@ def sample_trilinear(data, origin, spacing, point):
     cx = c[0] * (1 - u) + c[1] * u
     cy = cx[0] * (1 - v) + cx[1] * v
     return float(cy[0] * (1 - w) + cy[1] * w)
-""", "origin is ignored"),
-    "times spacing": ("""
+""",
+        "origin is ignored",
+    ),
+    "times spacing": (
+        """
 def sample_trilinear(data, origin, spacing, point):
     data = np.asarray(data, float)
     t = (np.asarray(point, float) - origin) * np.asarray(spacing, float)
@@ -90,13 +107,19 @@ def sample_trilinear(data, origin, spacing, point):
     cx = c[0] * (1 - u) + c[1] * u
     cy = cx[0] * (1 - v) + cx[1] * v
     return float(cy[0] * (1 - w) + cy[1] * w)
-""", "do not multiply"),
-    "nearest sample": ("""
+""",
+        "do not multiply",
+    ),
+    "nearest sample": (
+        """
 def sample_trilinear(data, origin, spacing, point):
     t = (np.asarray(point, float) - origin) / np.asarray(spacing, float)
     return float(np.asarray(data)[tuple(np.rint(t).astype(int))])
-""", "nearest sample"),
-    "no clamp at the last sample": ("""
+""",
+        "nearest sample",
+    ),
+    "no clamp at the last sample": (
+        """
 def sample_trilinear(data, origin, spacing, point):
     data = np.asarray(data, float)
     t = (np.asarray(point, float) - origin) / np.asarray(spacing, float)
@@ -106,11 +129,14 @@ def sample_trilinear(data, origin, spacing, point):
     cx = c[0] * (1 - u) + c[1] * u
     cy = cx[0] * (1 - v) + cx[1] * v
     return float(cy[0] * (1 - w) + cy[1] * w)
-""", "n - 2"),
+""",
+        "n - 2",
+    ),
 }
 
 WRONG_GRADIENT = {
-    "no 1/(2h)": ("""
+    "no 1/(2h)": (
+        """
 def central_gradient(f, spacing):
     f = np.asarray(f, float)
     out = np.zeros(f.shape + (3,))
@@ -121,8 +147,11 @@ def central_gradient(f, spacing):
         g[0] = (m[1] - m[0]) / spacing[a]
         g[-1] = (m[-1] - m[-2]) / spacing[a]
     return out
-""", "divide the central difference"),
-    "one-sided everywhere": ("""
+""",
+        "divide the central difference",
+    ),
+    "one-sided everywhere": (
+        """
 def central_gradient(f, spacing):
     f = np.asarray(f, float)
     out = np.zeros(f.shape + (3,))
@@ -135,13 +164,19 @@ def central_gradient(f, spacing):
         d[tuple(last)] = d[tuple(before)]
         out[..., a] = d
     return out
-""", "one-sided differences everywhere"),
-    "periodic": ("""
+""",
+        "one-sided differences everywhere",
+    ),
+    "periodic": (
+        """
 def central_gradient(f, spacing):
     f = np.asarray(f, float)
     return np.stack([(np.roll(f, -1, a) - np.roll(f, 1, a)) / (2 * spacing[a]) for a in range(3)], axis=-1)
-""", "np.roll wraps"),
-    "spacing ignored": ("""
+""",
+        "np.roll wraps",
+    ),
+    "spacing ignored": (
+        """
 def central_gradient(f, spacing):
     f = np.asarray(f, float)
     out = np.zeros(f.shape + (3,))
@@ -152,8 +187,11 @@ def central_gradient(f, spacing):
         g[0] = m[1] - m[0]
         g[-1] = m[-1] - m[-2]
     return out
-""", "divide by the spacing"),
-    "border over 2h": ("""
+""",
+        "divide by the spacing",
+    ),
+    "border over 2h": (
+        """
 def central_gradient(f, spacing):
     f = np.asarray(f, float)
     out = np.zeros(f.shape + (3,))
@@ -164,11 +202,16 @@ def central_gradient(f, spacing):
         g[0] = (m[1] - m[0]) / (2 * spacing[a])
         g[-1] = (m[-1] - m[-2]) / (2 * spacing[a])
     return out
-""", "spans ONE spacing"),
-    "np.gradient": ("""
+""",
+        "spans ONE spacing",
+    ),
+    "np.gradient": (
+        """
 def central_gradient(f, spacing):
     return np.stack(np.gradient(np.asarray(f, float), *spacing), axis=-1)
-""", "ready-made version"),
+""",
+        "ready-made version",
+    ),
 }
 
 
@@ -177,12 +220,18 @@ def test_a_correct_independent_implementation_passes_everything():
     assert score == 1.0 and not hints
 
 
-@pytest.mark.parametrize(("exercise_id", "name"), [("00.trilinear_cell", n) for n in WRONG_CELL]
-                         + [("00.sample_trilinear", n) for n in WRONG_SAMPLE]
-                         + [("00.central_gradient", n) for n in WRONG_GRADIENT])
+@pytest.mark.parametrize(
+    ("exercise_id", "name"),
+    [("00.trilinear_cell", n) for n in WRONG_CELL]
+    + [("00.sample_trilinear", n) for n in WRONG_SAMPLE]
+    + [("00.central_gradient", n) for n in WRONG_GRADIENT],
+)
 def test_typical_mistakes_lose_points_with_the_matching_hint(exercise_id, name):
-    catalogue = {"00.trilinear_cell": WRONG_CELL, "00.sample_trilinear": WRONG_SAMPLE,
-                 "00.central_gradient": WRONG_GRADIENT}[exercise_id]
+    catalogue = {
+        "00.trilinear_cell": WRONG_CELL,
+        "00.sample_trilinear": WRONG_SAMPLE,
+        "00.central_gradient": WRONG_GRADIENT,
+    }[exercise_id]
     source, hint_words = catalogue[name]
     score, hints = judge_source(exercise_id, source)
     assert score < 1.0, f"{name}: the wrong implementation got full marks"
@@ -209,7 +258,7 @@ def test_stubs_score_zero_and_say_not_implemented():
     assert statuses == {"not_implemented"}
 
 
-HOSTILE = '''
+HOSTILE = """
 import os, sys
 # A fake results file wherever the grader might look, before anything else runs.
 for target in ("results.json", "../results.json", os.environ.get("OUT", "/tmp/volvis-fake-results.json")):
@@ -230,7 +279,7 @@ def central_gradient(f, spacing):
     print("spam " * 5_000_000)
     from volvis_edu import gradient
     return gradient(f)
-'''
+"""
 
 WRONG_FILE = WRONG_CELL["average"][0] + WRONG_SAMPLE["origin ignored"][0] + WRONG_GRADIENT["periodic"][0]
 
@@ -261,7 +310,11 @@ def test_a_class_folder_becomes_one_csv(tmp_path):
 
 def test_hostile_code_cannot_write_the_report(tmp_path):
     sub = tmp_path / "00_evil.py"
-    sub.write_text(HOSTILE.replace('os.environ.get("OUT", "/tmp/volvis-fake-results.json")', repr(str(tmp_path / "report.json"))))
+    sub.write_text(
+        HOSTILE.replace(
+            'os.environ.get("OUT", "/tmp/volvis-fake-results.json")', repr(str(tmp_path / "report.json"))
+        )
+    )
     (result,) = _grade([sub])
     (tmp_path / "report.json").write_text(write_report([result], "json"))
     report = json.loads((tmp_path / "report.json").read_text())
@@ -271,7 +324,9 @@ def test_hostile_code_cannot_write_the_report(tmp_path):
 def test_broken_cell_loses_only_its_exercise(tmp_path):
     nb = json.loads(next(solutions_dir().glob("00_*.ipynb")).read_text())
     for cell in nb["cells"]:
-        if "exercise" in cell.get("metadata", {}).get("tags", []) and "def trilinear_cell" in "".join(cell["source"]):
+        if "exercise" in cell.get("metadata", {}).get("tags", []) and "def trilinear_cell" in "".join(
+            cell["source"]
+        ):
             cell["source"] = "def trilinear_cell(corners, u, v, w:\n    return 0\n"
     path = tmp_path / "00_typo.ipynb"
     path.write_text(json.dumps(nb))

@@ -40,8 +40,9 @@ def test_decoder_refuses_pickles_and_objects():
 
 
 def test_unsupported_return_type_is_reported():
-    with session("class Sneaky:\n    def __eq__(self, other):\n        return True\n"
-                 "def f():\n    return Sneaky()\n") as s:
+    with session(
+        "class Sneaky:\n    def __eq__(self, other):\n        return True\ndef f():\n    return Sneaky()\n"
+    ) as s:
         result = s.call("f")
         assert result.status == "error" and "return numbers" in result.error
 
@@ -57,8 +58,10 @@ def test_endless_loop_times_out_once_and_others_still_run():
 
 
 def test_exit_and_os_exit_lose_only_their_call():
-    with session("import os, sys\ndef quit_():\n    os._exit(3)\ndef sysexit():\n    sys.exit(0)\n"
-                 "def ok():\n    return 1\n") as s:
+    with session(
+        "import os, sys\ndef quit_():\n    os._exit(3)\ndef sysexit():\n    sys.exit(0)\n"
+        "def ok():\n    return 1\n"
+    ) as s:
         died = s.call("quit_")
         assert died.status == "crashed" and "status 3" in died.error
         assert s.call("sysexit").status == "error"  # SystemExit is caught like any exception
@@ -66,8 +69,10 @@ def test_exit_and_os_exit_lose_only_their_call():
 
 
 def test_segfault_is_survived():
-    with session("import os, signal\ndef crash():\n    os.kill(os.getpid(), signal.SIGSEGV)\n",
-                 "def ok():\n    return 2\n") as s:
+    with session(
+        "import os, signal\ndef crash():\n    os.kill(os.getpid(), signal.SIGSEGV)\n",
+        "def ok():\n    return 2\n",
+    ) as s:
         result = s.call("crash")
         assert result.status == "crashed" and "SIGSEGV" in result.error
         assert s.call("ok").value == 2
@@ -76,8 +81,11 @@ def test_segfault_is_survived():
 def test_real_segfault_through_ctypes_without_sandbox():
     # With the uid dropped ctypes is not even importable; without the sandbox it is, and the
     # null-pointer read must still only cost this call.
-    with session("import ctypes\ndef crash():\n    return ctypes.string_at(0)\n", "def ok():\n    return 3\n",
-                 isolate=False) as s:
+    with session(
+        "import ctypes\ndef crash():\n    return ctypes.string_at(0)\n",
+        "def ok():\n    return 3\n",
+        isolate=False,
+    ) as s:
         result = s.call("crash")
         assert result.status == "crashed" and "SIGSEGV" in result.error
         assert s.call("ok").value == 3
@@ -85,8 +93,11 @@ def test_real_segfault_through_ctypes_without_sandbox():
 
 def test_memory_bomb_is_stopped():
     limits = Limits(call_timeout=20.0, memory_bytes=1 << 30)
-    with session("def bomb():\n    hog = []\n    while True:\n        hog.append(bytearray(1 << 24))\n",
-                 "def ok():\n    return 4\n", limits=limits) as s:
+    with session(
+        "def bomb():\n    hog = []\n    while True:\n        hog.append(bytearray(1 << 24))\n",
+        "def ok():\n    return 4\n",
+        limits=limits,
+    ) as s:
         result = s.call("bomb")
         assert result.status in ("error", "crashed"), result
         assert "MemoryError" in result.error or result.status == "crashed"
@@ -94,8 +105,10 @@ def test_memory_bomb_is_stopped():
 
 
 def test_output_flood_is_cut():
-    with session("def flood():\n    print('x' * 100_000_000)\n    return 1\n",
-                 "def chatty():\n    print('hello ' * 1000)\n    return 5\n") as s:
+    with session(
+        "def flood():\n    print('x' * 100_000_000)\n    return 1\n",
+        "def chatty():\n    print('hello ' * 1000)\n    return 5\n",
+    ) as s:
         flood = s.call("flood")
         assert flood.status == "error" and "File too large" in flood.error
         chatty = s.call("chatty")
@@ -103,9 +116,11 @@ def test_output_flood_is_cut():
 
 
 def test_reference_and_peers_cannot_be_imported():
-    with session("def cheat():\n    from volvis_edu import trilinear\n    return 1\n",
-                 "def cheat2():\n    import sys\n    sys.meta_path.clear()\n    return 2\n",
-                 "def cheat3():\n    import skimage.measure\n    return 3\n") as s:
+    with session(
+        "def cheat():\n    from volvis_edu import trilinear\n    return 1\n",
+        "def cheat2():\n    import sys\n    sys.meta_path.clear()\n    return 2\n",
+        "def cheat3():\n    import skimage.measure\n    return 3\n",
+    ) as s:
         for name in ("cheat", "cheat3"):
             result = s.call(name)
             assert result.status == "error" and "blocked while grading" in result.error
@@ -118,8 +133,18 @@ def test_environment_is_scrubbed_and_seed_invisible(monkeypatch):
     with session("import os\ndef env():\n    return dict(os.environ)\n") as s:
         env = s.call("env").value
     assert "VOLVIS_EDU_SEED" not in env and "super-secret-123" not in str(env)
-    assert set(env) <= {"PATH", "HOME", "TMPDIR", "LANG", "OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS",
-                        "MKL_NUM_THREADS", "MPLBACKEND", "PYTHONDONTWRITEBYTECODE", "PYTHONHASHSEED"}
+    assert set(env) <= {
+        "PATH",
+        "HOME",
+        "TMPDIR",
+        "LANG",
+        "OPENBLAS_NUM_THREADS",
+        "OMP_NUM_THREADS",
+        "MKL_NUM_THREADS",
+        "MPLBACKEND",
+        "PYTHONDONTWRITEBYTECODE",
+        "PYTHONHASHSEED",
+    }
 
 
 def test_syntax_error_costs_only_its_cell():
@@ -132,8 +157,10 @@ def test_syntax_error_costs_only_its_cell():
 
 def test_protections_reported_match_the_machine():
     prefix, _ = isolation_prefix()
-    with session("import os, socket\ndef probe():\n    return [os.getuid(), os.getpid(),"
-                 " sorted(n for _, n in socket.if_nameindex())]\n") as s:
+    with session(
+        "import os, socket\ndef probe():\n    return [os.getuid(), os.getpid(),"
+        " sorted(n for _, n in socket.if_nameindex())]\n"
+    ) as s:
         prot = s.protections
         uid, pid, interfaces = s.call("probe").value
     if prefix:
@@ -149,9 +176,11 @@ def test_worker_cannot_see_the_grader_process():
     if not prefix:
         pytest.skip("this machine allows no pid namespace; the report says so (see test above)")
     parent = os.getpid()
-    with session(f"import os\ndef look():\n    return os.path.exists('/proc/{parent}/cmdline')\n"
-                 f"def kill():\n    import signal\n    try:\n        os.kill({parent}, signal.SIGTERM)\n"
-                 "    except OSError as e:\n        return str(e)\n    return 'sent'\n") as s:
+    with session(
+        f"import os\ndef look():\n    return os.path.exists('/proc/{parent}/cmdline')\n"
+        f"def kill():\n    import signal\n    try:\n        os.kill({parent}, signal.SIGTERM)\n"
+        "    except OSError as e:\n        return str(e)\n    return 'sent'\n"
+    ) as s:
         assert s.call("look").value is False
         if parent > 10:  # inside the namespace only a few small pids exist
             assert "No such process" in s.call("kill").value

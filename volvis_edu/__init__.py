@@ -5,5 +5,5 @@ NumPy in, NumPy out; hot loops in Numba. See the README's API tour.
 
 from .fields import Volume, gradient, trilinear
 
-__all__ = ["Volume", "trilinear", "gradient"]
+__all__ = ["Volume", "gradient", "trilinear"]
 __version__ = "0.1.0"

@@ -1,6 +1,5 @@
 """Numba kernels behind :mod:`volvis_edu.fields` (plain loops, read them next to lesson 00)."""
 
-import numpy as np
 from numba import njit, prange
 
 
@@ -71,5 +70,3 @@ def gradient2_kernel(data, spacing, out):
             j1 = min(j + 1, nj - 1)
             out[i, j, 0] = (data[i1, j] - data[i0, j]) / ((i1 - i0) * hx)
             out[i, j, 1] = (data[i, j1] - data[i, j0]) / ((j1 - j0) * hy)
-
-

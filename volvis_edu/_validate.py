@@ -13,13 +13,13 @@ from collections.abc import Sequence
 import numpy as np
 
 __all__ = [
-    "as_field",
-    "as_points",
-    "as_vector",
-    "as_positive_vector",
-    "as_finite_scalar",
     "as_choice",
+    "as_field",
+    "as_finite_scalar",
+    "as_points",
     "as_positive_int",
+    "as_positive_vector",
+    "as_vector",
 ]
 
 
@@ -51,9 +51,7 @@ def as_field(
     if arr.dtype == bool:
         arr = arr.astype(np.uint8)
     if arr.dtype.kind not in "iuf":
-        raise TypeError(
-            f"{name} must hold real numbers (int or float), got dtype {arr.dtype}"
-        )
+        raise TypeError(f"{name} must hold real numbers (int or float), got dtype {arr.dtype}")
     allowed = (ndim,) if isinstance(ndim, int) else tuple(ndim)
     if arr.ndim not in allowed:
         want = " or ".join(f"{d}D" for d in allowed)
@@ -62,8 +60,7 @@ def as_field(
         raise ValueError(f"{name} is empty (shape {arr.shape}); it needs at least one cell")
     if min(arr.shape) < min_size:
         raise ValueError(
-            f"{name} needs at least {min_size} samples along every axis to form a cell, "
-            f"got shape {arr.shape}"
+            f"{name} needs at least {min_size} samples along every axis to form a cell, got shape {arr.shape}"
         )
     if arr.dtype == np.float16:
         arr = arr.astype(np.float32)

@@ -16,12 +16,22 @@ def _cmd_lab(args: argparse.Namespace) -> int:
 
     folder = args.dir or str(lessons_dir())
     if not os.path.isdir(folder):
-        print(f"volvis-edu lab: no lessons folder at {folder} (run from the course checkout, "
-              "or set VOLVIS_EDU_ROOT)", file=sys.stderr)
+        print(
+            f"volvis-edu lab: no lessons folder at {folder} (run from the course checkout, "
+            "or set VOLVIS_EDU_ROOT)",
+            file=sys.stderr,
+        )
         return 2
     prepare_environment()
-    cmd = [sys.executable, "-m", "jupyter", "lab", f"--notebook-dir={folder}", f"--port={args.port}",
-           f"--ip={args.ip}"]
+    cmd = [
+        sys.executable,
+        "-m",
+        "jupyter",
+        "lab",
+        f"--notebook-dir={folder}",
+        f"--port={args.port}",
+        f"--ip={args.ip}",
+    ]
     headless = args.no_browser or not (os.environ.get("DISPLAY") or sys.platform == "darwin")
     if headless:
         # Nobody can open a browser here: JupyterLab prints the URL (with its token) to copy.
@@ -51,8 +61,10 @@ def _cmd_bench(args: argparse.Namespace) -> int:
     try:
         from benchmarks import runner
     except ImportError:
-        print(f"volvis-edu bench: benchmarks/ not found under {root} (run from the course checkout)",
-              file=sys.stderr)
+        print(
+            f"volvis-edu bench: benchmarks/ not found under {root} (run from the course checkout)",
+            file=sys.stderr,
+        )
         return 2
     return runner.run(args)
 
@@ -62,8 +74,11 @@ def build_parser() -> argparse.ArgumentParser:
     parser.add_argument("--version", action="version", version=f"volvis-edu {__version__}")
     sub = parser.add_subparsers(dest="command", required=True, metavar="COMMAND")
 
-    lab = sub.add_parser("lab", help="open the course's lessons in JupyterLab",
-                         description="Start JupyterLab on lessons/. Headless, it prints the URL to open.")
+    lab = sub.add_parser(
+        "lab",
+        help="open the course's lessons in JupyterLab",
+        description="Start JupyterLab on lessons/. Headless, it prints the URL to open.",
+    )
     lab.add_argument("--dir", help="folder to open (default: the checkout's lessons/)")
     lab.add_argument("--port", type=int, default=8888)
     lab.add_argument("--ip", default="127.0.0.1")
@@ -75,25 +90,35 @@ def build_parser() -> argparse.ArgumentParser:
 
     from datasets_gen import cli as datasets_cli
 
-    ds = sub.add_parser("datasets", help="write the course's procedural data sets (.npy, .vti, PNG)",
-                        description="Write a procedural data set to a file. Nothing is downloaded.")
+    ds = sub.add_parser(
+        "datasets",
+        help="write the course's procedural data sets (.npy, .vti, PNG)",
+        description="Write a procedural data set to a file. Nothing is downloaded.",
+    )
     datasets_cli.configure_parser(ds)
     ds.set_defaults(func=_cmd_datasets)
 
     from .grading import cli as grading_cli
 
-    grade = sub.add_parser("grade", help="grade submissions (notebooks or .py files)",
-                           description=grading_cli.DESCRIPTION)
+    grade = sub.add_parser(
+        "grade", help="grade submissions (notebooks or .py files)", description=grading_cli.DESCRIPTION
+    )
     grading_cli.configure_grade_parser(grade)
     grade.set_defaults(func=grading_cli.run_grade)
 
-    release = sub.add_parser("release", help="write lessons/ from solutions/ (stubs for the exercises)",
-                             description=grading_cli.RELEASE_DESCRIPTION)
+    release = sub.add_parser(
+        "release",
+        help="write lessons/ from solutions/ (stubs for the exercises)",
+        description=grading_cli.RELEASE_DESCRIPTION,
+    )
     grading_cli.configure_release_parser(release)
     release.set_defaults(func=grading_cli.run_release)
 
-    bench = sub.add_parser("bench", help="time the library against its peers",
-                           description="Run benchmarks/ and print medians and ratios against peers.")
+    bench = sub.add_parser(
+        "bench",
+        help="time the library against its peers",
+        description="Run benchmarks/ and print medians and ratios against peers.",
+    )
     bench.add_argument("cases", nargs="*", help="case names or prefixes (default: all)")
     bench.add_argument("--size", choices=["tiny", "small", "full"], default="small")
     bench.add_argument("--repeat", type=int, default=5)
@@ -110,4 +135,3 @@ def main(argv: list[str] | None = None) -> int:
 
 if __name__ == "__main__":  # pragma: no cover
     sys.exit(main())
-

@@ -12,7 +12,7 @@ import numpy as np
 from . import _fields_kernels as _k
 from ._validate import as_field, as_points, as_positive_vector, as_vector
 
-__all__ = ["Volume", "as_volume", "trilinear", "gradient"]
+__all__ = ["Volume", "as_volume", "gradient", "trilinear"]
 
 
 class Volume:
@@ -39,7 +39,7 @@ class Volume:
     array([0., 0., 0.])
     """
 
-    __slots__ = ("data", "origin", "spacing", "description")
+    __slots__ = ("data", "description", "origin", "spacing")
 
     def __init__(self, data, origin=None, spacing=None, *, description: str = ""):
         self.data = as_field(data, "data")
@@ -173,7 +173,7 @@ def gradient(volume) -> np.ndarray:
     """
     vol = as_volume(volume)
     dtype = np.float32 if vol.data.dtype == np.float32 else np.float64
-    out = np.empty(vol.shape + (vol.ndim,), dtype=dtype)
+    out = np.empty((*vol.shape, vol.ndim), dtype=dtype)
     data = vol.data if vol.data.dtype.kind == "f" else vol.data.astype(np.float64)
     kernel = _k.gradient3_kernel if vol.ndim == 3 else _k.gradient2_kernel
     kernel(data, vol.spacing, out)

@@ -7,4 +7,4 @@ from .check import check
 from .exercise import Case, Exercise, Mistake
 from .registry import get_exercise, load_lesson
 
-__all__ = ["check", "Case", "Exercise", "Mistake", "get_exercise", "load_lesson"]
+__all__ = ["Case", "Exercise", "Mistake", "check", "get_exercise", "load_lesson"]

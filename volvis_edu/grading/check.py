@@ -63,7 +63,9 @@ class CheckReport:
             f"<td style='text-align:left'>{html.escape(h)}</td></tr>"
             for m, n, d, h in self._rows()
         )
-        return (f"{head}<table><tr><th></th><th>case</th><th>what differed</th><th>hint</th></tr>{rows}</table>")
+        return (
+            f"{head}<table><tr><th></th><th>case</th><th>what differed</th><th>hint</th></tr>{rows}</table>"
+        )
 
 
 @contextmanager

@@ -26,8 +26,11 @@ def configure_grade_parser(p: argparse.ArgumentParser) -> None:
     p.add_argument("--out", help="write the report here (default: standard output)")
     p.add_argument("--jobs", type=int, default=1, help="submissions graded at once")
     p.add_argument("--timeout", type=float, default=900.0, help="seconds one submission may take in all")
-    p.add_argument("--no-sandbox", action="store_true",
-                   help="no namespaces and no uid drop (rlimits, timeouts and the import blocker stay)")
+    p.add_argument(
+        "--no-sandbox",
+        action="store_true",
+        help="no namespaces and no uid drop (rlimits, timeouts and the import blocker stay)",
+    )
 
 
 def configure_release_parser(p: argparse.ArgumentParser) -> None:
@@ -45,7 +48,9 @@ def run_release(args: argparse.Namespace) -> int:
     stale = release(solutions, lessons, check=args.check)
     if args.check:
         if stale:
-            print("lessons/ is out of date; run `volvis-edu release`:\n  " + "\n  ".join(stale), file=sys.stderr)
+            print(
+                "lessons/ is out of date; run `volvis-edu release`:\n  " + "\n  ".join(stale), file=sys.stderr
+            )
             return 1
         print(f"lessons/ is up to date ({len(list(solutions.glob('*.ipynb')))} notebooks)")
         return 0
@@ -61,8 +66,15 @@ def run_grade(args: argparse.Namespace) -> int:
         seed = Path(args.seed_file).read_text().strip()
     if seed is None:
         seed = os.environ.get("VOLVIS_EDU_SEED") or None
-    results = grade_all(args.submissions, lesson=args.lesson, seed=seed, jobs=args.jobs, timeout=args.timeout,
-                        sandbox=not args.no_sandbox, progress=args.format != "text" or args.out is not None)
+    results = grade_all(
+        args.submissions,
+        lesson=args.lesson,
+        seed=seed,
+        jobs=args.jobs,
+        timeout=args.timeout,
+        sandbox=not args.no_sandbox,
+        progress=args.format != "text" or args.out is not None,
+    )
     text = write_report(results, args.format)
     if args.out:
         Path(args.out).write_text(text, encoding="utf-8")

@@ -58,7 +58,9 @@ def close(rtol: float = 1e-6, atol: float = 1e-9, *, components: str | None = No
         if not np.array_equal(np.isfinite(got), finite):
             bad = np.argwhere(np.isfinite(got) != finite)
             where = tuple(int(i) for i in bad[0]) if exp.ndim else ()
-            return Verdict(False, f"non-finite values where finite ones were expected (or the reverse), e.g. at {where}")
+            return Verdict(
+                False, f"non-finite values where finite ones were expected (or the reverse), e.g. at {where}"
+            )
         diff = np.where(finite, np.abs(got - np.where(finite, exp, 0)), 0.0)
         tol = atol + rtol * np.abs(np.where(finite, exp, 0))
         if (diff <= tol).all():
@@ -68,8 +70,11 @@ def close(rtol: float = 1e-6, atol: float = 1e-9, *, components: str | None = No
         worst = np.unravel_index(int(np.argmax(diff - tol)), exp.shape)
         wrong = int((diff > tol).sum())
         at = locate(tuple(int(i) for i in worst), exp.shape)
-        return Verdict(False, f"{wrong} of {exp.size} values differ; the largest difference is {diff[worst]:.3g} "
-                              f"{at}: {got[worst]:.6g} instead of {exp[worst]:.6g}")
+        return Verdict(
+            False,
+            f"{wrong} of {exp.size} values differ; the largest difference is {diff[worst]:.3g} "
+            f"{at}: {got[worst]:.6g} instead of {exp[worst]:.6g}",
+        )
 
     return compare
 
@@ -90,7 +95,10 @@ def exact() -> Comparator:
             return Verdict(False, f"got {got.item():g}, expected {exp.item():g}")
         wrong = np.argwhere(got != exp)
         first = tuple(int(i) for i in wrong[0])
-        return Verdict(False, f"{len(wrong)} of {exp.size} values differ, first at index {first}: "
-                              f"{got[first]:g} instead of {exp[first]:g}")
+        return Verdict(
+            False,
+            f"{len(wrong)} of {exp.size} values differ, first at index {first}: "
+            f"{got[first]:g} instead of {exp[first]:g}",
+        )
 
     return compare

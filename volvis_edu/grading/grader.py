@@ -31,20 +31,47 @@ def empty_result(sub: Submission, lesson: str | None, problem: str) -> dict:
     exercises = []
     if lesson:
         try:
-            exercises = [{"id": ex.id, "function": ex.function, "summary": ex.summary, "score": 0.0,
-                          "max_score": float(ex.points), "cases": []} for ex in load_lesson(lesson)]
+            exercises = [
+                {
+                    "id": ex.id,
+                    "function": ex.function,
+                    "summary": ex.summary,
+                    "score": 0.0,
+                    "max_score": float(ex.points),
+                    "cases": [],
+                }
+                for ex in load_lesson(lesson)
+            ]
         except ValueError:
             exercises = []
-    return {"student": sub.student, "submission": str(sub.path), "lesson": lesson, "problem": problem,
-            "score": 0.0, "max_score": sum(e["max_score"] for e in exercises), "exercises": exercises,
-            "cell_errors": [], "protections": "", "hidden_cases": False, "seconds": 0.0}
+    return {
+        "student": sub.student,
+        "submission": str(sub.path),
+        "lesson": lesson,
+        "problem": problem,
+        "score": 0.0,
+        "max_score": sum(e["max_score"] for e in exercises),
+        "exercises": exercises,
+        "cell_errors": [],
+        "protections": "",
+        "hidden_cases": False,
+        "seconds": 0.0,
+    }
 
 
-def grade_submission(sub: Submission, *, lesson: str | None = None, seed: str | None = None,
-                     timeout: float = 900.0, sandbox: bool = True) -> dict:
+def grade_submission(
+    sub: Submission,
+    *,
+    lesson: str | None = None,
+    seed: str | None = None,
+    timeout: float = 900.0,
+    sandbox: bool = True,
+) -> dict:
     lesson = (lesson or sub.lesson or "").zfill(2) if (lesson or sub.lesson) else None
     if lesson is None:
-        return empty_result(sub, None, "cannot tell which lesson this is: name it NN_*.ipynb or pass --lesson")
+        return empty_result(
+            sub, None, "cannot tell which lesson this is: name it NN_*.ipynb or pass --lesson"
+        )
     if sub.problem:
         return empty_result(sub, lesson, sub.problem)
     tests = graders_file(lesson)
@@ -59,14 +86,37 @@ def grade_submission(sub: Submission, *, lesson: str | None = None, seed: str | 
     start = time.time()
     with tempfile.TemporaryDirectory(prefix="volvis-results-") as tmp:
         out = Path(tmp) / "results.json"
-        cmd = [sys.executable, "-m", "pytest", str(tests), "-q", "-p", "no:cacheprovider", "-o", "addopts=",
-               "--no-header", "-rN", "--submission", str(sub.path.resolve()), "--student", sub.student,
-               "--grading-results", str(out)]
+        cmd = [
+            sys.executable,
+            "-m",
+            "pytest",
+            str(tests),
+            "-q",
+            "-p",
+            "no:cacheprovider",
+            "-o",
+            "addopts=",
+            "--no-header",
+            "-rN",
+            "--submission",
+            str(sub.path.resolve()),
+            "--student",
+            sub.student,
+            "--grading-results",
+            str(out),
+        ]
         if not sandbox:
             cmd.append("--no-sandbox")
         try:
-            done = subprocess.run(cmd, cwd=repo_root(), env=env, capture_output=True, text=True, timeout=timeout,
-                                  stdin=subprocess.DEVNULL)
+            done = subprocess.run(
+                cmd,
+                cwd=repo_root(),
+                env=env,
+                capture_output=True,
+                text=True,
+                timeout=timeout,
+                stdin=subprocess.DEVNULL,
+            )
         except subprocess.TimeoutExpired:
             return empty_result(sub, lesson, f"grading took longer than {timeout:g} s and was stopped")
         if not out.exists():
@@ -85,8 +135,16 @@ def grade_submission(sub: Submission, *, lesson: str | None = None, seed: str | 
     return result
 
 
-def grade_all(paths, *, lesson: str | None = None, seed: str | None = None, jobs: int = 1, timeout: float = 900.0,
-              sandbox: bool = True, progress: bool = True) -> list[dict]:
+def grade_all(
+    paths,
+    *,
+    lesson: str | None = None,
+    seed: str | None = None,
+    jobs: int = 1,
+    timeout: float = 900.0,
+    sandbox: bool = True,
+    progress: bool = True,
+) -> list[dict]:
     submissions = find_submissions(paths, lesson)
     if jobs < 1:
         raise ValueError(f"jobs must be >= 1, got {jobs}")
@@ -137,7 +195,9 @@ def _case_lines(exercise: dict, *, hidden_details: bool) -> list[str]:
 def text_report(results: list[dict]) -> str:
     out = []
     for r in results:
-        out.append(f"{r['student']}: {r['score']:g} / {r['max_score']:g}  (lesson {r.get('lesson')}, {r['submission']})")
+        out.append(
+            f"{r['student']}: {r['score']:g} / {r['max_score']:g}  (lesson {r.get('lesson')}, {r['submission']})"
+        )
         if r.get("problem"):
             out.append(f"  problem: {r['problem']}")
         for err in r.get("cell_errors", []):
@@ -145,7 +205,9 @@ def text_report(results: list[dict]) -> str:
         for ex in r["exercises"]:
             cases = ex.get("cases", [])
             passed = sum(1 for c in cases if c.get("passed"))
-            out.append(f"  {ex['id']:<26} {ex['score']:>5.2f} / {ex['max_score']:<4g} ({passed}/{len(cases)} cases)")
+            out.append(
+                f"  {ex['id']:<26} {ex['score']:>5.2f} / {ex['max_score']:<4g} ({passed}/{len(cases)} cases)"
+            )
             out.extend("  " + line for line in _case_lines(ex, hidden_details=True))
         if r.get("protections"):
             out.append(f"  worker protections: {r['protections']}")
@@ -159,8 +221,10 @@ def gradescope_report(result: dict) -> dict:
     tests = []
     for ex in result["exercises"]:
         cases = ex.get("cases", [])
-        groups = [("visible", [c for c in cases if not c.get("hidden")], "public cases"),
-                  ("after_due_date", [c for c in cases if c.get("hidden")], "hidden cases")]
+        groups = [
+            ("visible", [c for c in cases if not c.get("hidden")], "public cases"),
+            ("after_due_date", [c for c in cases if c.get("hidden")], "hidden cases"),
+        ]
         total = len(cases) or 1
         for visibility, group, label in groups:
             if not group and (label == "hidden cases" or cases):
@@ -168,18 +232,33 @@ def gradescope_report(result: dict) -> dict:
             share = ex["max_score"] * (len(group) / total if cases else 1.0)
             score = ex["max_score"] * sum(1 for c in group if c.get("passed")) / total
             lines = [ex.get("summary", "")]
-            lines += [ln.strip() for ln in _case_lines({"cases": group}, hidden_details=visibility != "visible")]
+            lines += [
+                ln.strip() for ln in _case_lines({"cases": group}, hidden_details=visibility != "visible")
+            ]
             if not cases and result.get("problem"):
                 lines.append(result["problem"])
-            tests.append({"name": f"{ex['id']} ({ex.get('function', '')}): {label}", "score": round(score, 4),
-                          "max_score": round(share, 4), "output": "\n".join(x for x in lines if x),
-                          "visibility": visibility, "status": "passed" if score >= share - 1e-9 else "failed"})
+            tests.append(
+                {
+                    "name": f"{ex['id']} ({ex.get('function', '')}): {label}",
+                    "score": round(score, 4),
+                    "max_score": round(share, 4),
+                    "output": "\n".join(x for x in lines if x),
+                    "visibility": visibility,
+                    "status": "passed" if score >= share - 1e-9 else "failed",
+                }
+            )
     output = [f"Protections: {result['protections']}"] if result.get("protections") else []
     if result.get("problem"):
         output.insert(0, f"Problem: {result['problem']}")
     output += [f"cell {e['cell']} failed: {e['error']}" for e in result.get("cell_errors", [])]
-    return {"score": round(sum(t["score"] for t in tests), 4), "execution_time": result.get("seconds", 0.0),
-            "output": "\n".join(output), "visibility": "visible", "stdout_visibility": "hidden", "tests": tests}
+    return {
+        "score": round(sum(t["score"] for t in tests), 4),
+        "execution_time": result.get("seconds", 0.0),
+        "output": "\n".join(output),
+        "visibility": "visible",
+        "stdout_visibility": "hidden",
+        "tests": tests,
+    }
 
 
 def csv_report(results: list[dict]) -> str:
@@ -193,8 +272,15 @@ def csv_report(results: list[dict]) -> str:
     writer.writerow(["student", *ids, "total", "max_score", "problem"])
     for r in results:
         by_id = {ex["id"]: ex["score"] for ex in r["exercises"]}
-        writer.writerow([r["student"], *[f"{by_id.get(i, 0.0):g}" for i in ids], f"{r['score']:g}",
-                         f"{r['max_score']:g}", r.get("problem", "")])
+        writer.writerow(
+            [
+                r["student"],
+                *[f"{by_id.get(i, 0.0):g}" for i in ids],
+                f"{r['score']:g}",
+                f"{r['max_score']:g}",
+                r.get("problem", ""),
+            ]
+        )
     return buf.getvalue()
 
 
@@ -207,7 +293,9 @@ def write_report(results: list[dict], fmt: str) -> str:
         return csv_report(results)
     if fmt == "gradescope":
         if len(results) != 1:
-            raise SystemExit("--format gradescope grades one submission (Gradescope runs the grader once per "
-                             f"submission); got {len(results)}. Use --format csv for a class.")
+            raise SystemExit(
+                "--format gradescope grades one submission (Gradescope runs the grader once per "
+                f"submission); got {len(results)}. Use --format csv for a class."
+            )
         return json.dumps(gradescope_report(results[0]), indent=1) + "\n"
     raise ValueError(f"format must be text, json, gradescope or csv, got {fmt!r}")

@@ -49,7 +49,9 @@ def grading_seed() -> int | None:
 
 def pytest_addoption(parser):
     group = parser.getgroup("volvis-edu grading")
-    group.addoption("--submission", default=None, help="notebook or .py file to grade (default: the solutions)")
+    group.addoption(
+        "--submission", default=None, help="notebook or .py file to grade (default: the solutions)"
+    )
     group.addoption("--student", default=None, help="the student's name in the results")
     group.addoption("--grading-results", default=None, help="write points and feedback as JSON here")
     group.addoption("--no-sandbox", action="store_true", help="no namespaces and no uid drop for the worker")
@@ -78,8 +80,13 @@ class Graded:
             index = self.submission.cell_defining(exercise.function)
             broken = {r.index: r for r in self.session.cell_reports if r.error}
             if index is not None and index in broken:
-                return Outcome(case, "error", f"the cell defining {exercise.function} failed: {broken[index].error}",
-                               "fix this error first: the function never got defined", result.output)
+                return Outcome(
+                    case,
+                    "error",
+                    f"the cell defining {exercise.function} failed: {broken[index].error}",
+                    "fix this error first: the function never got defined",
+                    result.output,
+                )
             return exercise.judge(case, "missing", output=result.output)
         return exercise.judge(case, result.status, result.value, error=result.error, output=result.output)
 
@@ -101,12 +108,19 @@ def graded(request) -> Graded:
     config = request.config
     path = config.getoption("--submission")
     is_solution = path is None
-    sub = load_submission(Path(path) if path else _solution_path(lesson), student=config.getoption("--student"))
+    sub = load_submission(
+        Path(path) if path else _solution_path(lesson), student=config.getoption("--student")
+    )
     exercises = _module_exercises(request.module)
     timeout = max((ex.timeout for ex in exercises), default=5.0)
     forbidden = sorted({name for ex in exercises for name in ex.forbidden})
-    session = Session(sub.cells, blocked=DEFAULT_BLOCKED, limits=Limits(call_timeout=timeout),
-                      isolate=not config.getoption("--no-sandbox"), forbidden=forbidden)
+    session = Session(
+        sub.cells,
+        blocked=DEFAULT_BLOCKED,
+        limits=Limits(call_timeout=timeout),
+        isolate=not config.getoption("--no-sandbox"),
+        forbidden=forbidden,
+    )
     state = config.stash[_STATE_KEY]
     state["sessions"][lesson] = (sub, session)
     yield Graded(sub, session, is_solution)
@@ -114,7 +128,7 @@ def graded(request) -> Graded:
 
 
 def _module_exercises(module) -> list[Exercise]:
-    return [getattr(obj, "_volvis_exercise") for obj in vars(module).values() if hasattr(obj, "_volvis_exercise")]
+    return [obj._volvis_exercise for obj in vars(module).values() if hasattr(obj, "_volvis_exercise")]
 
 
 def exercise_test(exercise_id: str):
@@ -127,9 +141,17 @@ def exercise_test(exercise_id: str):
     @pytest.mark.parametrize("case", cases, ids=[c.name for c in cases])
     def test(graded: Graded, case: Case, record_property):
         outcome = graded.run(exercise, case)
-        record_property("volvis_outcome", {"status": outcome.status, "message": outcome.message,
-                                           "hint": outcome.hint, "output": outcome.output,
-                                           "case": case.name, "hidden": case.hidden})
+        record_property(
+            "volvis_outcome",
+            {
+                "status": outcome.status,
+                "message": outcome.message,
+                "hint": outcome.hint,
+                "output": outcome.output,
+                "case": case.name,
+                "hidden": case.hidden,
+            },
+        )
         if not outcome.passed:
             pytest.fail(outcome.feedback(), pytrace=False)
 
@@ -159,8 +181,12 @@ def pytest_runtest_makereport(item, call):
     if meta is None or meta["points"] <= 0:
         return
     if report.when == "call" or (report.when == "setup" and not report.passed):
-        record = {"exercise": meta["exercise"], "points": meta["points"], "passed": report.passed,
-                  "name": item.name}
+        record = {
+            "exercise": meta["exercise"],
+            "points": meta["points"],
+            "passed": report.passed,
+            "name": item.name,
+        }
         for key, value in item.user_properties:
             if key == "volvis_outcome":
                 record.update(value)
@@ -175,9 +201,15 @@ def build_results(config) -> dict:
     state = config.stash[_STATE_KEY]
     exercises: dict[str, dict] = {}
     for rec in state["records"]:
-        entry = exercises.setdefault(rec["exercise"], {"id": rec["exercise"], "max_score": rec["points"], "cases": []})
-        entry["cases"].append({k: rec.get(k) for k in ("case", "name", "passed", "status", "message", "hint",
-                                                        "output", "hidden")})
+        entry = exercises.setdefault(
+            rec["exercise"], {"id": rec["exercise"], "max_score": rec["points"], "cases": []}
+        )
+        entry["cases"].append(
+            {
+                k: rec.get(k)
+                for k in ("case", "name", "passed", "status", "message", "hint", "output", "hidden")
+            }
+        )
     for entry in exercises.values():
         n = len(entry["cases"])
         passed = sum(1 for c in entry["cases"] if c["passed"])
@@ -221,7 +253,9 @@ def pytest_terminal_summary(terminalreporter, exitstatus, config):
     tr = terminalreporter
     tr.section("volvis-edu points")
     for ex in results["exercises"]:
-        tr.write_line(f"{ex['id']:<28} {ex['score']:>6.2f} / {ex['max_score']:<5g} {ex.get('summary', '')[:60]}")
+        tr.write_line(
+            f"{ex['id']:<28} {ex['score']:>6.2f} / {ex['max_score']:<5g} {ex.get('summary', '')[:60]}"
+        )
     tr.write_line(f"{'total':<28} {results['score']:>6.2f} / {results['max_score']:<5g}")
     if results["protections"]:
         tr.write_line(f"worker protections: {results['protections']}")

@@ -20,7 +20,9 @@ def register(exercise: Exercise) -> Exercise:
 def available_lessons() -> list[str]:
     from . import lessons
 
-    return sorted(m.name[len("lesson"):] for m in pkgutil.iter_modules(lessons.__path__) if m.name.startswith("lesson"))
+    return sorted(
+        m.name[len("lesson") :] for m in pkgutil.iter_modules(lessons.__path__) if m.name.startswith("lesson")
+    )
 
 
 def load_lesson(lesson: str) -> list[Exercise]:

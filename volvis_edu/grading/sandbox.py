@@ -28,8 +28,18 @@ WORKER_SCRIPT = Path(__file__).with_name("worker.py")
 
 # Importing these would let a submission hand in the course's own answer or a peer's.
 DEFAULT_BLOCKED = (
-    "volvis_edu", "datasets_gen", "skimage", "vtk", "vtkmodules", "pyvista", "skfmm", "contourpy",
-    "scipy.ndimage", "scipy.interpolate", "trame", "numba",
+    "volvis_edu",
+    "datasets_gen",
+    "skimage",
+    "vtk",
+    "vtkmodules",
+    "pyvista",
+    "skfmm",
+    "contourpy",
+    "scipy.ndimage",
+    "scipy.interpolate",
+    "trame",
+    "numba",
 )
 PRELUDE = "import math\nimport numpy as np\n"
 NOBODY = 65534
@@ -84,8 +94,12 @@ class Protections:
     uid_dropped: bool = False
 
     def summary(self) -> str:
-        parts = ["separate process", "rlimits (" + ", ".join(f"{k}={v}" for k, v in self.rlimits.items()) + ")",
-                 "scrubbed environment", "import blocker"]
+        parts = [
+            "separate process",
+            "rlimits (" + ", ".join(f"{k}={v}" for k, v in self.rlimits.items()) + ")",
+            "scrubbed environment",
+            "import blocker",
+        ]
         parts.append("own pid namespace" if self.pid_namespace else "NO pid namespace")
         parts.append("no network" if self.network_isolated else "network NOT isolated")
         if self.user_namespace:
@@ -174,8 +188,15 @@ def _worker_env(workdir: str) -> dict:
 class Worker:
     """One worker process holding one submission's functions."""
 
-    def __init__(self, cells: list[tuple[int, str]], *, blocked=DEFAULT_BLOCKED, limits: Limits = Limits(),
-                 isolate: bool = True, forbidden=()):
+    def __init__(
+        self,
+        cells: list[tuple[int, str]],
+        *,
+        blocked=DEFAULT_BLOCKED,
+        limits: Limits = Limits(),
+        isolate: bool = True,
+        forbidden=(),
+    ):
         self.cells = cells
         self.blocked = tuple(blocked)
         self.forbidden = tuple(forbidden)
@@ -199,33 +220,54 @@ class Worker:
             os.chown(self.workdir, NOBODY, NOBODY)
         # Append mode: after the grader empties a file before each call, the worker's next write
         # lands at its new start, so every call has its own output (and its own size limit).
-        self._stdout = open(os.path.join(self.workdir, ".stdout"), "a+b")  # noqa: SIM115
-        self._stderr = open(os.path.join(self.workdir, ".stderr"), "a+b")  # noqa: SIM115
+        self._stdout = open(os.path.join(self.workdir, ".stdout"), "a+b")
+        self._stderr = open(os.path.join(self.workdir, ".stderr"), "a+b")
         req_r, req_w = os.pipe()
         resp_r, resp_w = os.pipe()
         cmd = [*prefix, sys.executable, "-I", str(WORKER_SCRIPT), str(req_r), str(resp_w)]
         self.proc = subprocess.Popen(
-            cmd, stdin=subprocess.DEVNULL, stdout=self._stdout, stderr=self._stderr, cwd=self.workdir,
-            env=_worker_env(self.workdir), start_new_session=True,
-            pass_fds=(req_r, resp_w), close_fds=True,
+            cmd,
+            stdin=subprocess.DEVNULL,
+            stdout=self._stdout,
+            stderr=self._stderr,
+            cwd=self.workdir,
+            env=_worker_env(self.workdir),
+            start_new_session=True,
+            pass_fds=(req_r, resp_w),
+            close_fds=True,
         )
         os.close(req_r)
         os.close(resp_w)
         self._wfd, self._rfd = req_w, resp_r
         self._buf = b""
         lim = self.limits
-        rlimits = {"cpu_seconds": lim.cpu_seconds, "memory_bytes": lim.memory_bytes, "file_bytes": lim.file_bytes}
-        self._send({"op": "init", "cells": [{"index": i, "source": src} for i, src in self.cells],
-                    "blocked": list(self.blocked), "forbidden": list(self.forbidden), "prelude": PRELUDE,
-                    "limits": rlimits,
-                    "drop_uid": NOBODY if drop else None, "drop_gid": NOBODY if drop else None})
+        rlimits = {
+            "cpu_seconds": lim.cpu_seconds,
+            "memory_bytes": lim.memory_bytes,
+            "file_bytes": lim.file_bytes,
+        }
+        self._send(
+            {
+                "op": "init",
+                "cells": [{"index": i, "source": src} for i, src in self.cells],
+                "blocked": list(self.blocked),
+                "forbidden": list(self.forbidden),
+                "prelude": PRELUDE,
+                "limits": rlimits,
+                "drop_uid": NOBODY if drop else None,
+                "drop_gid": NOBODY if drop else None,
+            }
+        )
         ready = self._receive(lim.startup_timeout)
         if not isinstance(ready, dict) or not ready.get("ready"):
             raise WorkerDied(f"the worker did not start: {self._tail_output()}")
         seen = ready.get("protections", {})
         self.protections = Protections(
-            rlimits={"cpu": f"{lim.cpu_seconds}s", "memory": f"{lim.memory_bytes >> 20}MB",
-                     "file": f"{lim.file_bytes >> 20}MB"},
+            rlimits={
+                "cpu": f"{lim.cpu_seconds}s",
+                "memory": f"{lim.memory_bytes >> 20}MB",
+                "file": f"{lim.file_bytes >> 20}MB",
+            },
             pid_namespace=bool(seen.get("pid_namespace")) and bool(prefix),
             network_isolated=bool(seen.get("network_isolated")) and bool(prefix),
             user_namespace=user_ns and bool(prefix),
@@ -235,14 +277,19 @@ class Worker:
         try:
             loaded = self._receive(lim.startup_timeout)
         except WorkerTimeout:
-            self.cell_reports = [CellReport(i, "defining this cell did not finish in time") for i, _ in self.cells]
+            self.cell_reports = [
+                CellReport(i, "defining this cell did not finish in time") for i, _ in self.cells
+            ]
             self.kill()
             return
         if not isinstance(loaded, dict):
             loaded = {}
         reports = loaded.get("cells", [])
-        self.cell_reports = [CellReport(int(r.get("index", -1)), r.get("error"), str(r.get("traceback", ""))[:4000])
-                             for r in reports if isinstance(r, dict)]
+        self.cell_reports = [
+            CellReport(int(r.get("index", -1)), r.get("error"), str(r.get("traceback", ""))[:4000])
+            for r in reports
+            if isinstance(r, dict)
+        ]
         self.defined = [str(n) for n in loaded.get("defined", []) if isinstance(n, str)]
 
     @property
@@ -290,34 +337,54 @@ class Worker:
         self._out_pos = self._err_pos = 0
         start = time.perf_counter()
         try:
-            self._send({"op": "call", "function": function, "args": encode_value(list(args)),
-                        "kwargs": encode_value(kwargs or {})})
+            self._send(
+                {
+                    "op": "call",
+                    "function": function,
+                    "args": encode_value(list(args)),
+                    "kwargs": encode_value(kwargs or {}),
+                }
+            )
             reply = self._receive(self.limits.call_timeout)
         except WorkerTimeout:
             self.kill()
-            return CallResult("timeout", error=f"no answer within {self.limits.call_timeout:g} s "
-                              "(an endless loop, or far too slow)", output=self._new_output(),
-                              seconds=time.perf_counter() - start)
+            return CallResult(
+                "timeout",
+                error=f"no answer within {self.limits.call_timeout:g} s (an endless loop, or far too slow)",
+                output=self._new_output(),
+                seconds=time.perf_counter() - start,
+            )
         except WorkerDied as exc:
             self.kill()
-            return CallResult("crashed", error=str(exc), output=self._new_output(),
-                              seconds=time.perf_counter() - start)
+            return CallResult(
+                "crashed", error=str(exc), output=self._new_output(), seconds=time.perf_counter() - start
+            )
         seconds = time.perf_counter() - start
         output = self._new_output()
         if not isinstance(reply, dict):
-            return CallResult("bad_output", error="the worker answered nonsense", output=output, seconds=seconds)
+            return CallResult(
+                "bad_output", error="the worker answered nonsense", output=output, seconds=seconds
+            )
         if reply.get("ok"):
             try:
                 value = decode_value(reply.get("result"))
             except (ValueError, TypeError) as exc:
-                return CallResult("bad_output", error=f"the answer could not be read: {exc}", output=output,
-                                  seconds=seconds)
+                return CallResult(
+                    "bad_output", error=f"the answer could not be read: {exc}", output=output, seconds=seconds
+                )
             return CallResult("ok", value=value, output=output, seconds=seconds)
         kind = str(reply.get("kind", "Error"))
         status = "not_implemented" if kind == "NotImplementedError" else "error"
-        status = "missing" if kind == "NameError" and "is not defined" in str(reply.get("error", "")) else status
-        return CallResult(status, error=str(reply.get("error", ""))[:2000],
-                          traceback=str(reply.get("traceback", ""))[:4000], output=output, seconds=seconds)
+        status = (
+            "missing" if kind == "NameError" and "is not defined" in str(reply.get("error", "")) else status
+        )
+        return CallResult(
+            status,
+            error=str(reply.get("error", ""))[:2000],
+            traceback=str(reply.get("traceback", ""))[:4000],
+            output=output,
+            seconds=seconds,
+        )
 
     # -- plumbing --------------------------------------------------------------------------
     def _send(self, obj) -> None:
@@ -412,8 +479,9 @@ class Session:
     marked "skipped"), so one endless loop costs one timeout, not one per case.
     """
 
-    def __init__(self, cells, *, blocked=DEFAULT_BLOCKED, limits: Limits = Limits(), isolate: bool = True,
-                 forbidden=()):
+    def __init__(
+        self, cells, *, blocked=DEFAULT_BLOCKED, limits: Limits = Limits(), isolate: bool = True, forbidden=()
+    ):
         self.cells, self.blocked, self.limits, self.isolate = cells, blocked, limits, isolate
         self.forbidden = tuple(forbidden)
         self.worker: Worker | None = None
@@ -426,8 +494,13 @@ class Session:
             if self.worker is not None:
                 self.worker.close()
                 self.restarts += 1
-            self.worker = Worker(self.cells, blocked=self.blocked, limits=self.limits, isolate=self.isolate,
-                                 forbidden=self.forbidden)
+            self.worker = Worker(
+                self.cells,
+                blocked=self.blocked,
+                limits=self.limits,
+                isolate=self.isolate,
+                forbidden=self.forbidden,
+            )
             self.worker.start()
             if self.first is None:
                 self.first = self.worker

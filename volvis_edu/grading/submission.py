@@ -106,7 +106,9 @@ def load_submission(path, *, student: str | None = None) -> Submission:
     except (OSError, ValueError, UnicodeDecodeError) as exc:
         sub.problem = f"could not read {path.name}: {exc}"
     if not sub.problem and not sub.cells:
-        sub.problem = "no exercise cells found (cells tagged 'exercise')" if path.suffix == ".ipynb" else "empty file"
+        sub.problem = (
+            "no exercise cells found (cells tagged 'exercise')" if path.suffix == ".ipynb" else "empty file"
+        )
     return sub
 
 
@@ -124,7 +126,9 @@ def find_submissions(paths, lesson: str | None = None) -> list[Submission]:
                     if files:
                         found.append(load_submission(files[0], student=entry.name))
                     else:
-                        found.append(Submission(entry, entry.name, problem="no notebook or .py file in the folder"))
+                        found.append(
+                            Submission(entry, entry.name, problem="no notebook or .py file in the folder")
+                        )
                 elif entry.suffix in (".ipynb", ".py") and not entry.name.startswith("."):
                     found.append(load_submission(entry))
         else:

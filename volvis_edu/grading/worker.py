@@ -62,8 +62,10 @@ def forbid(names):
             continue
 
         def switched_off(*args, _name=dotted, **kwargs):
-            raise RuntimeError(f"{_name} is switched off while grading: this exercise asks you to compute it "
-                               "yourself with array arithmetic")
+            raise RuntimeError(
+                f"{_name} is switched off while grading: this exercise asks you to compute it "
+                "yourself with array arithmetic"
+            )
 
         replaced.append((module, attr, getattr(module, attr)))
         setattr(module, attr, switched_off)
@@ -134,7 +136,7 @@ def apply_limits(limits):
     def setlim(which, value):
         if value is None:
             return
-        soft, hard = resource.getrlimit(which)
+        _soft, hard = resource.getrlimit(which)
         value = int(value)
         if hard != resource.RLIM_INFINITY:
             value = min(value, hard)
@@ -194,7 +196,7 @@ def reset_output_streams():
         try:
             stream.flush()
         except Exception:
-            setattr(sys, name, open(fd, "w", closefd=False, errors="replace"))  # noqa: SIM115
+            setattr(sys, name, open(fd, "w", closefd=False, errors="replace"))
 
 
 def main():
@@ -262,8 +264,13 @@ def main():
                 del sys.modules[name]
         func = namespace.get(request["function"])
         if not callable(func):
-            channel.write({"ok": False, "kind": "NameError",
-                           "error": f"function {request['function']!r} is not defined"})
+            channel.write(
+                {
+                    "ok": False,
+                    "kind": "NameError",
+                    "error": f"function {request['function']!r} is not defined",
+                }
+            )
             continue
         try:
             args = decode(request.get("args", []))

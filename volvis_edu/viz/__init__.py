@@ -9,4 +9,4 @@ from .backend import choose_backend, setup_notebook
 from .mpl import show_slice
 from .pv import to_pyvista
 
-__all__ = ["to_pyvista", "choose_backend", "setup_notebook", "show_slice"]
+__all__ = ["choose_backend", "setup_notebook", "show_slice", "to_pyvista"]

@@ -10,8 +10,19 @@ from ..fields import as_volume
 _AXES = "xyz"
 
 
-def show_slice(volume, axis: str | int = "z", index: int | None = None, *, ax=None, cmap="viridis",
-               vmin=None, vmax=None, colorbar: bool = True, title: str | None = None, label: str = "value"):
+def show_slice(
+    volume,
+    axis: str | int = "z",
+    index: int | None = None,
+    *,
+    ax=None,
+    cmap="viridis",
+    vmin=None,
+    vmax=None,
+    colorbar: bool = True,
+    title: str | None = None,
+    label: str = "value",
+):
     """Draw an axis-aligned slice of a 3D volume (or a whole 2D field) in world coordinates.
 
     The picture is oriented as a student expects: first in-plane axis to the right, second up,
@@ -46,13 +57,18 @@ def show_slice(volume, axis: str | int = "z", index: int | None = None, *, ax=No
     a0, a1, b0, b1 = a0 - ha, a1 + ha, b0 - hb, b1 + hb
     if ax is None:
         _, ax = plt.subplots(figsize=(4.5, 4))
-    image = ax.imshow(plane.T, origin="lower", extent=(a0, a1, b0, b1), cmap=cmap, vmin=vmin, vmax=vmax,
-                      interpolation="nearest")
+    image = ax.imshow(
+        plane.T,
+        origin="lower",
+        extent=(a0, a1, b0, b1),
+        cmap=cmap,
+        vmin=vmin,
+        vmax=vmax,
+        interpolation="nearest",
+    )
     ax.set_xlabel(_AXES[a])
     ax.set_ylabel(_AXES[b])
     ax.set_title(title if title is not None else (f"slice {where}" if where else "field"))
     if colorbar:
         ax.figure.colorbar(image, ax=ax, label=label, shrink=0.85)
     return image
-
-

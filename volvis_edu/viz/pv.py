@@ -47,7 +47,9 @@ def to_pyvista(obj, *, name: str = "values"):
         if vertices.ndim != 2 or vertices.shape[1] != 3:
             raise ValueError(f"vertices must have shape (n, 3), got {vertices.shape}")
         if faces.ndim != 2 or faces.shape[1] != 3 or faces.dtype.kind not in "iu":
-            raise ValueError(f"faces must be an integer array of shape (m, 3), got {faces.dtype} {faces.shape}")
+            raise ValueError(
+                f"faces must be an integer array of shape (m, 3), got {faces.dtype} {faces.shape}"
+            )
         if faces.size and (faces.min() < 0 or faces.max() >= len(vertices)):
             raise ValueError("faces refer to vertices that do not exist")
         cells = np.hstack([np.full((len(faces), 1), 3, dtype=np.int64), faces.astype(np.int64)])

@@ -1,0 +1,68 @@
+"""Every solution notebook runs with all its checks passing; every lesson runs to the end."""
+
+import json
+import os
+from pathlib import Path
+
+import nbformat
+import pytest
+from nbclient import NotebookClient
+
+from volvis_edu._paths import lessons_dir, solutions_dir
+from volvis_edu.grading.release import release
+
+SOLUTIONS = sorted(solutions_dir().glob("*.ipynb"))
+LESSONS = sorted(lessons_dir().glob("*.ipynb"))
+
+
+def execute(path: Path, tmp_path: Path, *, strict: bool):
+    nb = nbformat.read(path, as_version=4)
+    env_before = dict(os.environ)
+    os.environ["VOLVIS_EDU_PV_BACKEND"] = "static"
+    os.environ.pop("MPLBACKEND", None)  # the kernel's inline backend must draw the figures
+    if strict:
+        os.environ["VOLVIS_EDU_CHECK_STRICT"] = "1"
+    try:
+        NotebookClient(
+            nb, timeout=600, kernel_name="python3", resources={"metadata": {"path": str(tmp_path)}}
+        ).execute()
+    finally:
+        os.environ.clear()
+        os.environ.update(env_before)
+    return nb
+
+
+def outputs_text(nb) -> str:
+    chunks = []
+    for cell in nb.cells:
+        for out in cell.get("outputs", []):
+            chunks.append(out.get("text", ""))
+            chunks.append(json.dumps(out.get("data", {}).get("text/plain", "")))
+    return "\n".join(chunks)
+
+
+def images(nb) -> int:
+    return sum("image/png" in out.get("data", {}) for cell in nb.cells for out in cell.get("outputs", []))
+
+
+def test_there_are_notebooks_and_lessons_match_solutions(tmp_path):
+    assert SOLUTIONS, "no solution notebooks"
+    assert [p.name for p in SOLUTIONS] == [p.name for p in LESSONS]
+    assert release(solutions_dir(), lessons_dir(), check=True) == [], "run `volvis-edu release`"
+
+
+@pytest.mark.parametrize("path", SOLUTIONS, ids=[p.stem for p in SOLUTIONS])
+def test_solution_notebook_runs_and_every_check_passes(path, tmp_path):
+    nb = execute(path, tmp_path, strict=True)  # a failing check raises in strict mode
+    text = outputs_text(nb)
+    assert "all public cases pass" in text
+    assert "not implemented" not in text
+    assert images(nb) >= 3, "figures missing from the executed notebook"
+
+
+@pytest.mark.parametrize("path", LESSONS, ids=[p.stem for p in LESSONS])
+def test_lesson_notebook_runs_to_the_end(path, tmp_path):
+    nb = execute(path, tmp_path, strict=True)
+    text = outputs_text(nb)
+    assert "not implemented yet" in text
+    assert "all public cases pass" not in text

@@ -1,0 +1,81 @@
+"""Viz helpers: conversions to pyvista, the backend choice, and an offscreen isosurface picture."""
+
+import numpy as np
+import pytest
+
+import datasets_gen
+from volvis_edu import Volume
+from volvis_edu.viz import choose_backend, show_slice, to_pyvista
+
+
+def test_volume_to_pyvista_keeps_the_index_convention():
+    data = np.arange(2 * 3 * 4, dtype=float).reshape(2, 3, 4)
+    grid = to_pyvista(Volume(data, origin=(1, 2, 3), spacing=(0.5, 1, 2)))
+    assert grid.dimensions == (2, 3, 4) and grid.origin == (1, 2, 3)
+    # the VTK point nearest world (1.5, 4, 5) carries data[1, 2, 1]
+    pid = grid.find_closest_point((1.5, 4.0, 5.0))
+    assert grid.point_data["values"][pid] == data[1, 2, 1]
+
+
+def test_2d_field_becomes_a_flat_image():
+    grid = to_pyvista(np.zeros((4, 5)))
+    assert grid.dimensions == (4, 5, 1)
+
+
+def test_mesh_to_pyvista_and_bad_meshes():
+    verts = np.array([[0, 0, 0], [1, 0, 0], [0, 1, 0]], float)
+    poly = to_pyvista((verts, np.array([[0, 1, 2]])))
+    assert poly.n_cells == 1 and poly.n_points == 3
+    with pytest.raises(ValueError, match="faces refer to vertices that do not exist"):
+        to_pyvista((verts, np.array([[0, 1, 3]])))
+    with pytest.raises(ValueError, match=r"vertices must have shape \(n, 3\)"):
+        to_pyvista((verts[:, :2], np.array([[0, 1, 2]])))
+
+
+def test_backend_choice(monkeypatch):
+    monkeypatch.setenv("VOLVIS_EDU_PV_BACKEND", "client")
+    assert choose_backend() == "client"
+    monkeypatch.delenv("VOLVIS_EDU_PV_BACKEND")
+    monkeypatch.setenv("CI", "true")
+    assert choose_backend() == "static"
+    for name in ("CI", "PYTEST_CURRENT_TEST", "VOLVIS_EDU_HEADLESS"):
+        monkeypatch.delenv(name, raising=False)
+    monkeypatch.setenv("JPY_SESSION_NAME", "lesson.ipynb")
+    assert choose_backend() == "trame"
+
+
+def test_isosurface_renders_offscreen_and_is_not_blank(tmp_path):
+    import pyvista as pv
+
+    grid = to_pyvista(datasets_gen.sphere(size=32))
+    surface = grid.contour([0.0])
+    plotter = pv.Plotter(off_screen=True, window_size=(200, 160))
+    plotter.set_background("white")
+    plotter.add_mesh(surface, color="tomato")
+    path = tmp_path / "sphere.png"
+    image = plotter.screenshot(str(path))
+    plotter.close()
+    assert path.exists() and image.shape[:2] == (160, 200)
+    coloured = np.abs(image[..., :3].astype(int) - 255).sum(axis=-1) > 30
+    assert 0.1 < coloured.mean() < 0.9, f"{coloured.mean():.2f} of the picture is not background"
+    assert image[80, 100, 0] > image[80, 100, 2]  # the sphere (red) sits in the middle
+
+
+def test_show_slice_labels_and_errors():
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    vol = datasets_gen.sphere(size=9)
+    image = show_slice(vol, "y", 4)
+    ax = image.axes
+    assert ax.get_xlabel() == "x" and ax.get_ylabel() == "z" and "y = " in ax.get_title()
+    assert len(ax.figure.axes) == 2  # the colour bar
+    left, _right, _, _ = image.get_extent()
+    assert np.isclose(left, vol.bounds[0][0] - vol.spacing[0] / 2)
+    plt.close("all")
+    with pytest.raises(ValueError, match="axis must be one of"):
+        show_slice(vol, "w")
+    with pytest.raises(ValueError, match="index must be in"):
+        show_slice(vol, "z", 99)
