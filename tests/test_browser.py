@@ -324,8 +324,10 @@ def _run_all(page, lab: Lab) -> int:
     page.goto(f"{lab.base_url}/lab/tree/{lab.notebook}?token={lab.token}")
     page.wait_for_selector(".jp-Notebook .jp-CodeCell", timeout=PAGE_READY_S * 1000)
     _wait_for(lambda: lab.kernel_states() == ["idle"], PAGE_READY_S, "an idle kernel for the notebook")
+    # JupyterLab renders a long notebook's cells progressively: wait until all are in the page.
+    expected = sum(c["cell_type"] == "code" for c in json.loads(NOTEBOOK.read_text())["cells"])
+    _wait_for(lambda: len(_cells(page)) >= expected, PAGE_READY_S, f"all {expected} code cells in the page")
     n_code = len(_cells(page))
-    assert n_code > 10, f"expected the lesson's code cells, found {n_code}"
     # More room for the notebook: collapse the left sidebar (the file browser).
     current_tab = page.locator(".jp-SideBar.jp-mod-left .lm-TabBar-tab.lm-mod-current")
     if current_tab.count():

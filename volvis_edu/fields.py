@@ -169,7 +169,7 @@ def gradient(volume) -> np.ndarray:
     >>> import numpy as np
     >>> g = gradient(Volume(np.arange(5.0)[:, None, None] ** 2 * np.ones((5, 2, 2)), spacing=0.5))
     >>> g[:, 0, 0, 0]
-    array([ 2.,  8., 16., 24., 28.])
+    array([ 2.,  4.,  8., 12., 14.])
     """
     vol = as_volume(volume)
     dtype = np.float32 if vol.data.dtype == np.float32 else np.float64

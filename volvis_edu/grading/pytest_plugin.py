@@ -163,13 +163,15 @@ def exercise_test(exercise_id: str):
 
 @pytest.hookimpl(tryfirst=True)
 def pytest_collection_modifyitems(session, config, items):
+    # Only tests carrying points take part in scoring; a plain test's exercise is its own name.
     for item in items:
         points = item.get_closest_marker("points")
+        if points is None:
+            continue
         ex_marker = item.get_closest_marker("exercise")
         item._volvis_meta = {
             "exercise": ex_marker.args[0] if ex_marker else getattr(item, "originalname", None) or item.name,
-            "points": float(points.args[0]) if points else 0.0,
-            "module": item.module.__name__ if item.module else "",
+            "points": float(points.args[0]),
         }
 
 
