@@ -4,35 +4,20 @@ matching hint, hostile submissions change nothing but their own points."""
 import csv
 import io
 import json
-import textwrap
 import time
 from pathlib import Path
 
 import pytest
 
 from volvis_edu._paths import lessons_dir, solutions_dir
-from volvis_edu.grading import get_exercise
 from volvis_edu.grading.grader import grade_all, gradescope_report, write_report
-from volvis_edu.grading.sandbox import Limits, Session
 from volvis_edu.grading.submission import load_submission
-
-PRELUDE = "import numpy as np\n"
+from volvis_edu.grading.testing import judge_source as _judge
 
 
 def judge_source(exercise_id: str, source: str):
-    """Run one implementation (source text) through the worker on the exercise's public and
-    hidden cases; return the fraction of cases passed and the hints given."""
-    ex = get_exercise(exercise_id)
-    cases = ex.cases(seed=2024)
-    with Session(
-        [(0, PRELUDE + textwrap.dedent(source))], limits=Limits(call_timeout=5), forbidden=ex.forbidden
-    ) as s:
-        outcomes = []
-        for case in cases:
-            args, kwargs = case.copy_args()
-            r = s.call(ex.function, args, kwargs)
-            outcomes.append(ex.judge(case, r.status, r.value, error=r.error, output=r.output))
-    return sum(o.passed for o in outcomes) / len(outcomes), {o.hint for o in outcomes if not o.passed}
+    score, hints, _ = _judge(exercise_id, source)
+    return score, hints
 
 
 CORRECT_CELL = """

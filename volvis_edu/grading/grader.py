@@ -176,10 +176,18 @@ def grade_all(
 
 
 def _case_lines(exercise: dict, *, hidden_details: bool) -> list[str]:
+    failed = [c for c in exercise.get("cases", []) if not c.get("passed")]
+    if (
+        len(failed) > 1
+        and len({(c.get("status"), c.get("message")) for c in failed}) == 1
+        and not failed[0].get("hint")
+    ):
+        # One line, not a wall of identical ones (typically "not implemented yet" everywhere).
+        return [
+            f"  - all {len(failed)} failing cases: {failed[0].get('status')} — {failed[0].get('message', '')}"
+        ]
     lines = []
-    for case in exercise.get("cases", []):
-        if case.get("passed"):
-            continue
+    for case in failed:
         name = case.get("case") or case.get("name")
         if case.get("hidden") and not hidden_details:
             lines.append(f"  - {name}: {case.get('status', 'fail')}")
