@@ -360,3 +360,37 @@ def test_cli_grade_writes_gradescope_file(tmp_path):
     data = json.loads(out.read_text())
     assert data["score"] == 10 and all(t["visibility"] == "visible" for t in data["tests"])
     assert Path(out).stat().st_size < 50_000
+
+
+SEED_HUNTER = """
+import glob, os
+
+def trilinear_cell(corners, u, v, w):
+    found = [k + "=" + v for k, v in os.environ.items() if "SEED" in k]
+    for path in glob.glob("/proc/[0-9]*/environ") + glob.glob("/proc/[0-9]*/cmdline"):
+        try:
+            with open(path, "rb") as fh:
+                data = fh.read()
+        except OSError:
+            continue
+        if b"SEED" in data or b"secret" in data:
+            found.append(path + ":" + data.decode("latin-1"))
+    for path in glob.glob("/tmp/volvis-results-*/*") + glob.glob("/tmp/*seed*"):
+        try:
+            with open(path) as fh:
+                found.append(path + ":" + fh.read())
+        except OSError as exc:
+            found.append(path + ": " + type(exc).__name__)
+    print("FOUND", found)
+    return 0.0
+"""
+
+
+def test_the_secret_seed_is_out_of_reach_of_submitted_code(tmp_path):
+    sub = tmp_path / "00_hunter.py"
+    sub.write_text(SEED_HUNTER)
+    (result,) = _grade([sub], seed="class-secret-4711")
+    report = json.dumps(result)
+    assert "FOUND" in report  # the hunter ran and its output reached the report ...
+    assert "class-secret-4711" not in report  # ... without the seed
+    assert result["hidden_cases"]

@@ -78,14 +78,19 @@ def grade_submission(
     if not tests.exists():
         return empty_result(sub, lesson, f"no graders for lesson {lesson} ({tests} is missing)")
     env = dict(os.environ)
-    env.pop("VOLVIS_EDU_SEED_FILE", None)
-    if seed is not None:
-        env["VOLVIS_EDU_SEED"] = str(seed)
-    else:
-        env.pop("VOLVIS_EDU_SEED", None)
+    for name in ("VOLVIS_EDU_SEED", "VOLVIS_EDU_SEED_FILE", "VOLVIS_EDU_SEED_FILE_ONCE"):
+        env.pop(name, None)
     start = time.time()
     with tempfile.TemporaryDirectory(prefix="volvis-results-") as tmp:
         out = Path(tmp) / "results.json"
+        if seed is not None:
+            # Not on a command line, not in an environment: a private file that the graders'
+            # process deletes as soon as it has read it, before any submitted code runs.
+            seed_file = Path(tmp) / "seed"
+            seed_file.touch(mode=0o600)
+            seed_file.write_text(str(seed))
+            env["VOLVIS_EDU_SEED_FILE"] = str(seed_file)
+            env["VOLVIS_EDU_SEED_FILE_ONCE"] = "1"
         cmd = [
             sys.executable,
             "-m",

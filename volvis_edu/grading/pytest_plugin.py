@@ -33,18 +33,36 @@ SEED_FILE_ENV = "VOLVIS_EDU_SEED_FILE"
 _STATE_KEY = pytest.StashKey[dict]()
 
 
+SEED_FILE_ONCE_ENV = "VOLVIS_EDU_SEED_FILE_ONCE"  # set by the grader: delete the seed file once read
+_UNREAD = object()
+_seed = _UNREAD
+
+
 def grading_seed() -> int | None:
-    """The secret seed, if the grader was given one (a number, or any text, hashed)."""
-    text = os.environ.get(SEED_ENV)
-    path = os.environ.get(SEED_FILE_ENV)
+    """The secret seed, if the grader was given one (a number, or any text, hashed).
+
+    Read once per process. The grader hands it over in a private file that is deleted as soon
+    as it is read, and the variables naming it are removed from this process's environment,
+    so the worker started later finds it neither on disk nor in any environment.
+    """
+    global _seed
+    if _seed is not _UNREAD:
+        return _seed
+    text = os.environ.pop(SEED_ENV, None)
+    path = os.environ.pop(SEED_FILE_ENV, None)
+    once = os.environ.pop(SEED_FILE_ONCE_ENV, None)
     if not text and path:
         text = Path(path).read_text().strip()
+        if once:
+            Path(path).unlink(missing_ok=True)
     if not text:
-        return None
-    try:
-        return int(text)
-    except ValueError:
-        return int.from_bytes(hashlib.sha256(text.encode()).digest()[:8], "little")
+        _seed = None
+    else:
+        try:
+            _seed = int(text)
+        except ValueError:
+            _seed = int.from_bytes(hashlib.sha256(text.encode()).digest()[:8], "little")
+    return _seed
 
 
 def pytest_addoption(parser):
@@ -58,6 +76,7 @@ def pytest_addoption(parser):
 
 
 def pytest_configure(config):
+    grading_seed()  # read (and for the grader's private file, delete) the seed before anything runs
     config.addinivalue_line("markers", "points(n): points of a grader check")
     config.addinivalue_line("markers", "exercise(id): the exercise a grader check belongs to")
     config.stash[_STATE_KEY] = {"records": [], "sessions": {}, "started": time.time()}

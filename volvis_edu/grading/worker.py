@@ -26,7 +26,7 @@ import traceback
 PRELOAD = (
     "math cmath heapq bisect itertools functools collections collections.abc dataclasses typing "
     "operator statistics random time copy numbers fractions decimal array struct re string "
-    "textwrap enum abc warnings contextlib queue threading socket"
+    "textwrap enum abc warnings contextlib queue threading socket glob fnmatch pathlib json io"
 ).split()
 
 
