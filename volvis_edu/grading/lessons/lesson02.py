@@ -1,0 +1,635 @@
+"""Lesson 02 — quick look: the points of a slicing plane, resampling it, wire-frame contours in 3D."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from ... import fields, slicing
+from ..compare import Verdict, close
+from ..exercise import Case, Exercise, Mistake
+from ..registry import register
+
+# ---------------------------------------------------------------------------------------------
+# 02.plane_points — an orthonormal frame and a grid of points on the plane
+# ---------------------------------------------------------------------------------------------
+
+
+def _points_reference(point, normal, up, size, resolution):
+    return slicing.plane_points(point, normal, up=up, size=size, resolution=resolution)
+
+
+def _grid(point, u, v, size, resolution, *, centred=True, step_by_n=False):
+    w, h = (float(x) for x in size)
+    nu, nv = (int(x) for x in resolution)
+    if step_by_n:
+        s, t = np.arange(nu) * w / nu - w / 2, np.arange(nv) * h / nv - h / 2
+    else:
+        s, t = np.linspace(-w / 2, w / 2, nu), np.linspace(-h / 2, h / 2, nv)
+    if not centred:
+        s, t = s + w / 2, t + h / 2
+    return np.asarray(point, dtype=np.float64) + s[:, None, None] * u + t[None, :, None] * v
+
+
+def _unit(x):
+    x = np.asarray(x, dtype=np.float64)
+    return x / np.linalg.norm(x)
+
+
+def _frame(normal, up):
+    n = _unit(normal)
+    v = _unit(np.asarray(up, dtype=np.float64) - np.dot(up, n) * n)
+    return np.cross(v, n), v, n
+
+
+def _normal_not_normalised(point, normal, up, size, resolution):
+    n = np.asarray(normal, dtype=np.float64)
+    v = _unit(np.asarray(up, dtype=np.float64) - np.dot(up, n) * n)
+    return _grid(point, np.cross(v, n), v, size, resolution)
+
+
+def _up_not_projected(point, normal, up, size, resolution):
+    n = _unit(normal)
+    v = _unit(up)
+    return _grid(point, _unit(np.cross(v, n)), v, size, resolution)
+
+
+def _up_not_projected_raw_u(point, normal, up, size, resolution):
+    n = _unit(normal)
+    v = _unit(up)
+    return _grid(point, np.cross(v, n), v, size, resolution)
+
+
+def _v_not_normalised(point, normal, up, size, resolution):
+    n = _unit(normal)
+    v = np.asarray(up, dtype=np.float64) - np.dot(up, n) * n
+    return _grid(point, np.cross(v, n), v, size, resolution)
+
+
+def _axes_swapped(point, normal, up, size, resolution):
+    u, v, _ = _frame(normal, up)
+    return _grid(point, v, u, size, resolution)
+
+
+def _left_handed(point, normal, up, size, resolution):
+    u, v, _n = _frame(normal, up)
+    return _grid(point, -u, v, size, resolution)
+
+
+def _corner_at_point(point, normal, up, size, resolution):
+    u, v, _ = _frame(normal, up)
+    return _grid(point, u, v, size, resolution, centred=False)
+
+
+def _step_by_n(point, normal, up, size, resolution):
+    u, v, _ = _frame(normal, up)
+    return _grid(point, u, v, size, resolution, step_by_n=True)
+
+
+def _transposed(point, normal, up, size, resolution):
+    return np.transpose(_points_reference(point, normal, up, size, resolution), (1, 0, 2))
+
+
+def _points_cases():
+    return [
+        Case(
+            "normal +z, up +y: the plane z = 2",
+            ((0.0, 0.0, 2.0), (0.0, 0.0, 1.0), (0.0, 1.0, 0.0), (2.0, 1.0), (5, 3)),
+        ),
+        Case("normal of length 4", ((1.0, 0.0, 0.0), (4.0, 0.0, 0.0), (0.0, 0.0, 1.0), (1.0, 1.0), (3, 4))),
+        Case(
+            "up not perpendicular to the normal",
+            ((0.0, 0.0, 0.0), (0.0, 1.0, 1.0), (0.0, 0.0, 1.0), (2.0, 2.0), (3, 3)),
+        ),
+        Case(
+            "oblique normal (1, 2, 2), length 3",
+            ((0.5, -1.0, 2.0), (1.0, 2.0, 2.0), (0.0, 0.0, 1.0), (3.0, 1.5), (4, 6)),
+        ),
+        Case("everything skewed", ((-1.0, 2.0, 0.5), (2.0, -1.0, 0.5), (1.0, 1.0, 1.0), (1.2, 2.4), (6, 5))),
+    ]
+
+
+def _points_hidden(rng):
+    cases = []
+    while len(cases) < 5:
+        normal = rng.normal(size=3) * rng.uniform(0.5, 4)
+        up = rng.normal(size=3)
+        if np.linalg.norm(np.cross(_unit(normal), _unit(up))) < 0.3:
+            continue  # nearly parallel: the frame would be ill-conditioned
+        point = rng.uniform(-3, 3, size=3)
+        size = rng.uniform(0.5, 4, size=2)
+        resolution = rng.integers(2, 9, size=2)
+        if resolution[0] == resolution[1]:
+            resolution[1] += 1  # a square grid would hide swapped axes
+        cases.append(
+            Case(
+                f"random plane {len(cases)}",
+                (
+                    tuple(map(float, point)),
+                    tuple(map(float, normal)),
+                    tuple(map(float, up)),
+                    tuple(map(float, size)),
+                    tuple(map(int, resolution)),
+                ),
+            )
+        )
+    return cases
+
+
+register(
+    Exercise(
+        id="02.plane_points",
+        function="plane_points",
+        signature="plane_points(point, normal, up, size, resolution) -> array (nu, nv, 3)",
+        points=3,
+        summary="world coordinates of an nu x nv grid of samples centred on point, in the plane with this normal; "
+        "axis 0 runs along u = v x n, axis 1 along v (up made perpendicular to n)",
+        reference=_points_reference,
+        public_cases=_points_cases,
+        hidden_cases=_points_hidden,
+        compare=close(rtol=1e-9, atol=1e-9, components="x y z"),
+        mistakes=[
+            Mistake(
+                "normal not normalised",
+                _normal_not_normalised,
+                "make the normal a unit vector first, n = normal / |normal|: removing the part of up along "
+                "an unnormalised normal, up - (up . normal) normal, does not give a vector in the plane",
+            ),
+            Mistake(
+                "up not projected",
+                _up_not_projected,
+                "your frame is not orthonormal: up is not perpendicular to the normal, so v = up / |up| "
+                "leaves the plane. Remove its normal part first, v = up - (up . n) n, then normalise",
+            ),
+            Mistake(
+                "up not projected, u from it",
+                _up_not_projected_raw_u,
+                "your frame is not orthonormal: up is not perpendicular to the normal, so v = up / |up| "
+                "leaves the plane and u = v x n is shorter than 1. Remove the normal part first, "
+                "v = up - (up . n) n, then normalise",
+            ),
+            Mistake(
+                "v not normalised",
+                _v_not_normalised,
+                "after removing the normal part, v = up - (up . n) n is shorter than 1: divide by its "
+                "length, or the samples are not size / (resolution - 1) apart",
+            ),
+            Mistake(
+                "u and v swapped",
+                _axes_swapped,
+                "the in-plane axes are swapped: axis 0 of the result (resolution[0] samples, size[0] wide) "
+                "runs along u = v x n, axis 1 along v",
+            ),
+            Mistake(
+                "left-handed",
+                _left_handed,
+                "u points the wrong way (the image would be mirrored): u = v x n, so that u x v = n",
+            ),
+            Mistake(
+                "corner at point",
+                _corner_at_point,
+                "the rectangle must be centred on point: offsets run from -size/2 to +size/2, not from 0 to size",
+            ),
+            Mistake(
+                "step size / n",
+                _step_by_n,
+                "with n samples across a width w the step is w / (n - 1), so that the first and the last sample "
+                "lie on the rectangle's edges (np.linspace(-w / 2, w / 2, n))",
+            ),
+            Mistake(
+                "transposed",
+                _transposed,
+                "the result is transposed: it must have shape (resolution[0], resolution[1], 3), points[a, b] "
+                "being the sample a along u and b along v",
+            ),
+        ],
+        generic_hint="n = normal / |normal|; v = up - (up . n) n, normalised; u = v x n; points[a, b] = point + "
+        "s_a u + t_b v with s = linspace(-w/2, w/2, nu), t = linspace(-h/2, h/2, nv)",
+    )
+)
+
+# ---------------------------------------------------------------------------------------------
+# 02.sample_plane — resample the volume on that grid (trilinear, NaN outside)
+# ---------------------------------------------------------------------------------------------
+
+
+def _sample_reference(data, origin, spacing, point, normal, up, size, resolution):
+    vol = fields.Volume(np.asarray(data, dtype=np.float64), origin=origin, spacing=spacing)
+    return slicing.slice_plane(vol, point, normal, up=up, size=size, resolution=resolution).image
+
+
+def _points(point, normal, up, size, resolution):
+    return slicing.plane_points(point, normal, up=up, size=size, resolution=resolution)
+
+
+def _trilinear_at_index(data, index, outside=np.nan):
+    return fields.trilinear(fields.Volume(np.asarray(data, dtype=np.float64)), index, outside=outside)
+
+
+def _world_as_index(data, origin, spacing, point, normal, up, size, resolution):
+    return _trilinear_at_index(data, _points(point, normal, up, size, resolution))
+
+
+def _origin_ignored(data, origin, spacing, point, normal, up, size, resolution):
+    return _trilinear_at_index(data, _points(point, normal, up, size, resolution) / np.asarray(spacing))
+
+
+def _times_spacing(data, origin, spacing, point, normal, up, size, resolution):
+    index = (_points(point, normal, up, size, resolution) - origin) * np.asarray(spacing)
+    return _trilinear_at_index(data, index)
+
+
+def _index(data, origin, spacing, point, normal, up, size, resolution):
+    return (_points(point, normal, up, size, resolution) - np.asarray(origin)) / np.asarray(spacing)
+
+
+def _nearest(data, origin, spacing, point, normal, up, size, resolution):
+    index = _index(data, origin, spacing, point, normal, up, size, resolution)
+    shape = np.array(np.shape(data))
+    inside = ((index >= 0) & (index <= shape - 1)).all(axis=-1)
+    nearest = np.clip(np.rint(index).astype(int), 0, shape - 1)
+    values = np.asarray(data, dtype=np.float64)[nearest[..., 0], nearest[..., 1], nearest[..., 2]]
+    return np.where(inside, values, np.nan)
+
+
+def _clamped(data, origin, spacing, point, normal, up, size, resolution):
+    index = _index(data, origin, spacing, point, normal, up, size, resolution)
+    return _trilinear_at_index(data, np.clip(index, 0, np.array(np.shape(data)) - 1))
+
+
+def _zero_outside(data, origin, spacing, point, normal, up, size, resolution):
+    return _trilinear_at_index(
+        data, _index(data, origin, spacing, point, normal, up, size, resolution), outside=0.0
+    )
+
+
+def _axes_reversed(data, origin, spacing, point, normal, up, size, resolution):
+    # data read as data[z, y, x]: the x index lands on axis 2
+    flipped = np.transpose(np.asarray(data, dtype=np.float64), (2, 1, 0))
+    return _trilinear_at_index(flipped, _index(data, origin, spacing, point, normal, up, size, resolution))
+
+
+def _linear_field(shape, coeffs, origin, spacing):
+    axes = [o + h * np.arange(n) for o, h, n in zip(origin, spacing, shape, strict=True)]
+    x, y, z = np.meshgrid(*axes, indexing="ij")
+    return coeffs[0] * x + coeffs[1] * y + coeffs[2] * z + coeffs[3]
+
+
+def _away_from_the_border(data, origin, spacing, point, normal, up, size, resolution) -> bool:
+    """No sample within rounding distance of the grid's box: inside/outside must not depend on the last digit."""
+    index = _index(data, origin, spacing, point, normal, up, size, resolution)
+    upper = np.array(np.shape(data)) - 1
+    return bool((np.minimum(np.abs(index), np.abs(index - upper)) > 1e-6).all())
+
+
+def _sample_cases():
+    from datasets_gen import smooth_noise
+
+    linear = _linear_field((5, 6, 4), (1.0, -2.0, 0.5, 3.0), (0.0, 0.0, 0.0), (1.0, 1.0, 1.0))
+    noise = np.asarray(smooth_noise(size=(8, 7, 9), seed=3, sigma=1.5).data, dtype=np.float64)
+    shifted = _linear_field((6, 5, 7), (0.3, 1.0, -1.5, 0.0), (-1.0, 2.0, 0.5), (0.5, 0.75, 0.25))
+    cases = [
+        Case(
+            "linear field, unit grid, plane z = 1.5",
+            (
+                linear,
+                (0, 0, 0),
+                (1, 1, 1),
+                (2.0, 2.5, 1.5),
+                (0.0, 0.0, 1.0),
+                (0.0, 1.0, 0.0),
+                (3.0, 4.0),
+                (7, 9),
+            ),
+        ),
+        Case(
+            "linear field, oblique plane",
+            (
+                linear,
+                (0, 0, 0),
+                (1, 1, 1),
+                (2.0, 2.5, 1.5),
+                (1.0, 1.0, 2.0),
+                (0.0, 0.0, 1.0),
+                (2.0, 1.5),
+                (5, 4),
+            ),
+        ),
+        Case(
+            "origin and spacing: world -> index",
+            (
+                shifted,
+                (-1.0, 2.0, 0.5),
+                (0.5, 0.75, 0.25),
+                (0.2, 3.4, 1.2),
+                (0.0, 1.0, 0.3),
+                (0.0, 0.0, 1.0),
+                (1.6, 1.1),
+                (6, 5),
+            ),
+        ),
+        Case(
+            "smooth noise, a plane partly outside the volume (NaN there)",
+            (
+                noise,
+                (0.0, 0.0, 0.0),
+                (1.0, 1.0, 1.0),
+                (5.1, 3.2, 4.3),
+                (0.3, -0.4, 1.0),
+                (0.0, 1.0, 0.0),
+                (10.0, 8.0),
+                (9, 8),
+            ),
+        ),
+    ]
+    for case in cases:
+        assert _away_from_the_border(*case.args), case.name
+    return cases
+
+
+def _sample_hidden(rng):
+    from datasets_gen import smooth_noise
+
+    cases = []
+    while len(cases) < 4:
+        shape = tuple(int(n) for n in rng.integers(4, 10, size=3))
+        data = np.asarray(
+            smooth_noise(size=shape, seed=int(rng.integers(1 << 30)), sigma=1.5).data, np.float64
+        )
+        origin = tuple(float(o) for o in rng.uniform(-3, 3, size=3))
+        spacing = tuple(float(h) for h in rng.uniform(0.3, 2.0, size=3))
+        centre = np.array(origin) + rng.uniform(0.2, 0.8, size=3) * (np.array(shape) - 1) * spacing
+        normal, up = rng.normal(size=3), rng.normal(size=3)
+        if np.linalg.norm(np.cross(_unit(normal), _unit(up))) < 0.3:
+            continue
+        extent = float(np.max((np.array(shape) - 1) * spacing))
+        size = tuple(float(s) for s in rng.uniform(0.5, 1.3, size=2) * extent)
+        resolution = (int(rng.integers(4, 10)), int(rng.integers(4, 10)))
+        args = (
+            data,
+            origin,
+            spacing,
+            tuple(map(float, centre)),
+            tuple(map(float, normal)),
+            tuple(map(float, up)),
+            size,
+            resolution,
+        )
+        if _away_from_the_border(*args):
+            cases.append(Case(f"smooth noise {shape}, random plane", args))
+    return cases
+
+
+def _sample_picture(case, answer, expected):
+    import matplotlib.pyplot as plt
+
+    answer = np.asarray(answer, dtype=np.float64)
+    if answer.shape != np.shape(expected):
+        return None
+    finite = expected[np.isfinite(expected)]
+    lo, hi = (float(finite.min()), float(finite.max())) if finite.size else (0.0, 1.0)
+    fig, axes = plt.subplots(1, 2, figsize=(8, 3.3), constrained_layout=True)
+    for ax, img, title in ((axes[0], answer, "yours"), (axes[1], expected, "expected")):
+        im = ax.imshow(img.T, origin="lower", cmap="viridis", vmin=lo, vmax=hi)
+        ax.set_title(title)
+        ax.set_xlabel("a (along u)")
+        ax.set_ylabel("b (along v)")
+    fig.colorbar(im, ax=axes, label="value (blank: NaN, outside the volume)", shrink=0.85)
+    fig.suptitle(case.name)
+    return fig
+
+
+register(
+    Exercise(
+        id="02.sample_plane",
+        function="sample_plane",
+        signature="sample_plane(data, origin, spacing, point, normal, up, size, resolution) -> array (nu, nv)",
+        points=4,
+        summary="the trilinear value of the volume at every point of plane_points(...); NaN for points outside "
+        "the volume's box",
+        reference=_sample_reference,
+        public_cases=_sample_cases,
+        hidden_cases=_sample_hidden,
+        compare=close(rtol=1e-9, atol=1e-9),
+        mistakes=[
+            Mistake(
+                "world used as index",
+                _world_as_index,
+                "the points are world coordinates: turn them into index coordinates (p - origin) / spacing "
+                "before you look up the cell",
+            ),
+            Mistake(
+                "origin ignored",
+                _origin_ignored,
+                "the origin is missing: the index coordinates are (p - origin) / spacing",
+            ),
+            Mistake(
+                "multiplied by spacing",
+                _times_spacing,
+                "divide by the spacing to go from world to index coordinates, do not multiply",
+            ),
+            Mistake(
+                "nearest sample",
+                _nearest,
+                "that is the nearest sample's value; interpolate trilinearly between the 8 corners of the cell",
+            ),
+            Mistake(
+                "outside clamped",
+                _clamped,
+                "points outside the volume get the value of the nearest border sample: there is no data there, "
+                "return NaN (np.nan) for them",
+            ),
+            Mistake(
+                "zero outside",
+                _zero_outside,
+                "outside the volume return NaN, not 0: 0 is a value, NaN says 'no data' (and is drawn blank)",
+            ),
+            Mistake(
+                "axes reversed",
+                _axes_reversed,
+                "data[i, j, k] has x along axis 0 and z along axis 2: index it with the x index first",
+            ),
+        ],
+        generic_hint="points = plane_points(...); t = (points - origin) / spacing; inside where 0 <= t <= n - 1 "
+        "on every axis; the cell i = floor(t) clamped to at most n - 2; blend its 8 corners with "
+        "the weights t - i, as in lesson 00",
+        error_hints=[
+            (
+                "IndexError",
+                "a point outside the volume (or on its last sample) gives a cell index out of "
+                "range: mark outside points as NaN, clamp the cell to at most n - 2",
+            )
+        ],
+        picture=_sample_picture,
+    )
+)
+
+# ---------------------------------------------------------------------------------------------
+# 02.place_contours — slice contours (2D, index coordinates) into 3D world coordinates
+# ---------------------------------------------------------------------------------------------
+
+
+def _place_reference(slice_lines, axis, origin, spacing):
+    return [
+        [
+            slicing.slice_to_world(
+                np.asarray(line, dtype=np.float64).reshape(-1, 2), axis, k, origin=origin, spacing=spacing
+            )
+            for line in lines
+        ]
+        for k, lines in enumerate(slice_lines)
+    ]
+
+
+def _place(
+    slice_lines,
+    axis,
+    origin,
+    spacing,
+    *,
+    slice_world=True,
+    in_plane_world=True,
+    slot=None,
+    in_plane_spacing=None,
+    swap=False,
+):
+    """Place the lines as a student might: each keyword is one of the typical slips."""
+    origin, spacing = np.asarray(origin, dtype=np.float64), np.asarray(spacing, dtype=np.float64)
+    others = [d for d in range(3) if d != axis]
+    slot = axis if slot is None else slot
+    targets = [d for d in range(3) if d != slot]  # where the two in-plane coordinates are written
+    sources = list(others)  # whose origin and spacing convert them
+    if swap:
+        targets, sources = targets[::-1], sources[::-1]
+    steps = sources if in_plane_spacing is None else in_plane_spacing
+    out = []
+    for k, lines in enumerate(slice_lines):
+        placed = []
+        for line in lines:
+            p = np.asarray(line, dtype=np.float64).reshape(-1, 2)
+            q = np.empty((len(p), 3))
+            q[:, slot] = origin[axis] + k * spacing[axis] if slice_world else k
+            for c in range(2):
+                q[:, targets[c]] = (
+                    origin[sources[c]] + p[:, c] * spacing[steps[c]] if in_plane_world else p[:, c]
+                )
+            placed.append(q)
+        out.append(placed)
+    return out
+
+
+def _compare_nested(rtol=1e-9, atol=1e-9):
+    values = close(rtol=rtol, atol=atol, components="x y z")
+
+    def compare(answer, expected, where="") -> Verdict:
+        if isinstance(expected, list):
+            if not isinstance(answer, list | tuple):
+                return Verdict(False, f"{where or 'the answer'} must be a list, got {type(answer).__name__}")
+            if len(answer) != len(expected):
+                what = "slices" if not where else "polylines"
+                return Verdict(
+                    False,
+                    f"{where or 'the answer'} has {len(answer)} entries, expected {len(expected)} "
+                    f"(one per {what[:-1]})",
+                )
+            for index, (a, e) in enumerate(zip(answer, expected, strict=True)):
+                inner = f"slice {index}" if not where else f"{where}, polyline {index}"
+                verdict = compare(a, e, inner)
+                if not verdict.ok:
+                    return verdict
+            return Verdict(True)
+        verdict = values(answer, expected)
+        return verdict if verdict.ok else Verdict(False, f"{where}: {verdict.message}")
+
+    return lambda answer, expected: compare(answer, expected)
+
+
+def _contour_case(name, volume, iso, axis):
+    per_slice = slicing.slice_contours(volume, iso, axis)
+    lines = [[np.asarray(line, dtype=np.float64) for line in lines] for lines in per_slice]
+    return Case(name, (lines, int(axis), tuple(map(float, volume.origin)), tuple(map(float, volume.spacing))))
+
+
+def _place_cases():
+    from datasets_gen import metaballs, sphere
+
+    ball = sphere(size=(9, 9, 9), radius=0.7)
+    ball_unit = fields.Volume(ball.data)  # origin 0, spacing 1: index and world coordinates coincide
+    blobs = metaballs(size=(10, 12, 8), n=3, seed=2)
+    shifted = fields.Volume(blobs.data, origin=(-2.0, 1.0, 0.5), spacing=(0.5, 0.25, 0.75))
+    return [
+        _contour_case("sphere, unit grid, slices along z", ball_unit, 0.0, 2),
+        _contour_case("sphere on [-1, 1]^3, slices along z", ball, 0.0, 2),
+        _contour_case("metaballs, anisotropic grid, slices along z", shifted, 0.5, 2),
+        _contour_case("metaballs, anisotropic grid, slices along x", shifted, 0.5, 0),
+        _contour_case("metaballs, anisotropic grid, slices along y", shifted, 0.5, 1),
+    ]
+
+
+def _place_hidden(rng):
+    from datasets_gen import metaballs
+
+    cases = []
+    for k in range(4):
+        shape = tuple(int(n) for n in rng.integers(7, 12, size=3))
+        blobs = metaballs(size=shape, n=3, seed=int(rng.integers(1 << 30)))
+        vol = fields.Volume(
+            blobs.data, origin=tuple(rng.uniform(-3, 3, size=3)), spacing=tuple(rng.uniform(0.2, 1.5, size=3))
+        )
+        cases.append(_contour_case(f"metaballs {shape}, axis {k % 3}", vol, 0.5, k % 3))
+    return cases
+
+
+register(
+    Exercise(
+        id="02.place_contours",
+        function="place_contours",
+        signature="place_contours(slice_lines, axis, origin, spacing) -> list (per slice) of lists of arrays (m, 3)",
+        points=3,
+        summary="slice_lines[k] holds the contour polylines (m, 2) of slice k along axis, in index coordinates of the "
+        "two other axes (increasing order); return them as 3D world polylines, same nesting",
+        reference=_place_reference,
+        public_cases=_place_cases,
+        hidden_cases=_place_hidden,
+        compare=_compare_nested(),
+        mistakes=[
+            Mistake(
+                "slice index, not world",
+                lambda s, a, o, h: _place(s, a, o, h, slice_world=False),
+                "the slice's own coordinate is its index k: it must be the world coordinate origin[axis] + "
+                "k * spacing[axis]",
+            ),
+            Mistake(
+                "in-plane left in index coordinates",
+                lambda s, a, o, h: _place(s, a, o, h, in_plane_world=False),
+                "the in-plane coordinates are grid indices: turn them into world coordinates too, origin[d] + "
+                "p * spacing[d] for each of the two other axes d",
+            ),
+            Mistake(
+                "slice coordinate always last",
+                lambda s, a, o, h: _place(s, a, o, h, slot=2),
+                "the slice coordinate goes in position axis (0 for x, 1 for y, 2 for z), not always last; the "
+                "two in-plane coordinates fill the other positions in increasing order",
+            ),
+            Mistake(
+                "spacing of the first two axes",
+                lambda s, a, o, h: _place(s, a, o, h, in_plane_spacing=[0, 1]),
+                "the in-plane coordinates belong to the two axes other than axis: use their spacing (and "
+                "origin), e.g. spacing[1] and spacing[2] for slices along x",
+            ),
+            Mistake(
+                "in-plane axes swapped",
+                lambda s, a, o, h: _place(s, a, o, h, swap=True),
+                "the two in-plane coordinates are swapped: the first belongs to the lower-numbered remaining "
+                "axis (y for slices along x, x for slices along y or z)",
+            ),
+            Mistake(
+                "flat list",
+                lambda s, a, o, h: [q for lines in _place_reference(s, a, o, h) for q in lines],
+                "keep the nesting: one list per slice (possibly empty), each holding that slice's polylines",
+            ),
+        ],
+        generic_hint="for slice k along axis: point (p, q) -> a 3D point whose coordinate axis is origin[axis] + k * "
+        "spacing[axis] and whose other two coordinates (in increasing axis order) are origin[d] + p * "
+        "spacing[d] and origin[e] + q * spacing[e]",
+    )
+)
