@@ -42,7 +42,11 @@ class Volume:
     __slots__ = ("data", "description", "origin", "spacing")
 
     def __init__(self, data, origin=None, spacing=None, *, description: str = ""):
-        self.data = as_field(data, "data")
+        self._set(as_field(data, "data"), origin, spacing, description)
+
+    def _set(self, data: np.ndarray, origin, spacing, description: str) -> None:
+        """Fill in a volume whose samples were already validated (as_volume does that once)."""
+        self.data = data
         ndim = self.data.ndim
         self.origin = as_vector(origin, ndim, "origin", default=0.0)
         self.spacing = as_positive_vector(spacing, ndim, "spacing", default=1.0)
@@ -105,7 +109,10 @@ def as_volume(volume, name: str = "volume", *, ndim=(2, 3), spacing=None, origin
             raise TypeError(f"{name} is a Volume: give spacing/origin when creating it, not here")
         vol = volume
     else:
-        vol = Volume(as_field(volume, name, ndim=(2, 3)), origin=origin, spacing=spacing)
+        # Validate the samples once, under the caller's argument name (a second pass over a
+        # large field would cost as much as contouring it).
+        vol = Volume.__new__(Volume)
+        vol._set(as_field(volume, name, ndim=(2, 3)), origin, spacing, "")
     allowed = (ndim,) if isinstance(ndim, int) else tuple(ndim)
     if vol.ndim not in allowed:
         want = " or ".join(f"{d}D" for d in allowed)
