@@ -1,0 +1,181 @@
+"""Ray casting: volvis_edu.render against VTK's CPU ray caster and the vectorised NumPy peer.
+
+Every contender renders the same volume with the same transfer function, camera, image size and
+step (0.5 voxel, opacity corrected, linear interpolation, early termination), in this process:
+
+- ``volvis_edu.render`` on a prepared volume (gradient and empty-space blocks kept between frames,
+  as VTK keeps its own);
+- ``vtk fixed_point``: pyvista ``add_volume(..., mapper="fixed_point")`` with the converted transfer
+  function (``TransferFunction.to_pyvista``), offscreen, automatic sample-distance adjustment off;
+  the time of ``render_window.Render()`` after a warm-up render;
+- ``numpy ray caster``: ``render(..., engine="numpy")``, all rays one step at a time.
+
+Sizes: ``tiny`` 32^3 at 64^2 (the smoke test), ``small`` 128^3 at 512^2, ``full`` 256^3 at 512^2.
+``python -m benchmarks.cases_rendering --size small`` prints the runner's table plus samples per
+second and the first frame's time in a fresh process (compiled kernels loaded from Numba's cache,
+and compiled from scratch).
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import subprocess
+import sys
+import tempfile
+
+import datasets_gen
+from benchmarks.runner import CASES, case, format_table, run_case
+from volvis_edu import Camera, TransferFunction, render
+from volvis_edu.rendering.raycast import prepare
+
+GRID = {"tiny": 32, "small": 128, "full": 256}
+IMAGE = {"tiny": (64, 64), "small": (512, 512), "full": (512, 512)}
+STEP = 0.5
+
+#: Air and noise transparent, soft tissue a faint fog, blood and bone stronger (no gradient opacity:
+#: VTK measures gradient magnitudes in its own units).
+PHANTOM_TF = TransferFunction(
+    [(0, 0.0), (9, 0.0), (30, 0.01), (100, 0.02), (130, 0.3), (170, 0.05), (200, 0.1), (255, 0.6)],
+    [
+        (0, 0, 0, 0),
+        (30, 0.9, 0.6, 0.5),
+        (100, 0.95, 0.62, 0.6),
+        (130, 0.85, 0.1, 0.05),
+        (255, 0.95, 0.93, 0.88),
+    ],
+)
+#: A shell of opacity around the Marschner-Lobb signal's iso-value 0.5.
+ML_TF = TransferFunction(
+    [(0, 0.0), (0.4, 0.0), (0.5, 0.4), (0.6, 0.05), (1, 0.05)],
+    [(0, 0.2, 0.4, 1.0), (0.5, 1.0, 0.9, 0.6), (1, 1.0, 0.5, 0.1)],
+)
+
+
+def _volume(dataset: str, size: str):
+    n = GRID[size]
+    if dataset == "phantom":
+        return datasets_gen.head_phantom(size=n, seed=0), PHANTOM_TF
+    return datasets_gen.marschner_lobb(size=n), ML_TF
+
+
+def nominal_samples(rv, tf, camera, size) -> int:
+    """Samples on all rays inside the box (no early termination, no skipping): the work asked for."""
+    _, counts = render(
+        rv, tf, camera, size=size, step=STEP, early_stop=1.0, skip_empty=False, return_counts=True
+    )
+    return int(counts.sum())
+
+
+def _vtk_contender(volume, tf, camera, size, shade: bool):
+    try:
+        from volvis_edu.viz.backend import prepare_environment
+
+        prepare_environment()
+        import pyvista as pv
+
+        from volvis_edu.viz import to_pyvista
+    except ImportError:
+        return None
+    voxel = float(volume.spacing.min())
+    plotter = pv.Plotter(off_screen=True, window_size=size)
+    actor = plotter.add_volume(to_pyvista(volume), mapper="fixed_point", show_scalar_bar=False)
+    actor.prop = tf.to_pyvista(unit_distance=voxel, shade=shade)
+    mapper = actor.mapper
+    mapper.SetAutoAdjustSampleDistances(False)
+    mapper.SetSampleDistance(STEP * voxel)
+    mapper.SetImageSampleDistance(1.0)
+    plotter.camera = camera.to_pyvista()
+    plotter.renderer.ResetCameraClippingRange()
+    plotter.background_color = "black"
+    plotter.show(auto_close=False)
+    window = plotter.render_window
+    return window.Render
+
+
+def _make(dataset: str, mode: str):
+    def make(size):
+        volume, tf = _volume(dataset, size)
+        rv = prepare(volume)
+        camera = Camera.fit(volume, azimuth=30, elevation=20)
+        image = IMAGE[size]
+        if mode == "shaded":
+            rv.gradient()  # computed once, as VTK computes its normals once
+        n = nominal_samples(rv, tf, camera, image)
+        label = f"{GRID[size]}^3 {image[0]}^2 {n / 1e6:.1f}M smp"
+        contenders = {
+            "volvis_edu.render": lambda: render(rv, tf, camera, mode=mode, step=STEP, size=image),
+            "vtk fixed_point": _vtk_contender(volume, tf, camera, image, shade=mode == "shaded"),
+            "numpy ray caster": lambda: render(
+                rv, tf, camera, mode=mode, step=STEP, size=image, engine="numpy"
+            ),
+        }
+        return label, contenders
+
+    return make
+
+
+for _dataset, _title in (("ml", "Marschner-Lobb"), ("phantom", "head phantom")):
+    for _mode in ("composite", "shaded"):
+        case(f"render_{_dataset}_{_mode}", f"ray casting the {_title}, {_mode}, step 0.5 voxel")(
+            _make(_dataset, _mode)
+        )
+
+_FIRST_FRAME = """
+import time
+start = time.perf_counter()
+import datasets_gen
+from volvis_edu import Camera, TransferFunction, render
+vol = datasets_gen.head_phantom(size=32)
+tf = TransferFunction([(0, 0.0), (9, 0.0), (255, 0.5)])
+imported = time.perf_counter()
+for mode in ("composite", "shaded", "mip"):
+    render(vol, tf, size=(64, 64), mode=mode)
+print(imported - start, time.perf_counter() - imported)
+"""
+
+
+def first_frame_seconds(cache_dir: str | None = None) -> tuple[float, float]:
+    """(import, first frames of the three modes) in a fresh process; ``cache_dir`` for Numba's cache."""
+    env = dict(os.environ)
+    if cache_dir is not None:
+        env["NUMBA_CACHE_DIR"] = cache_dir
+    out = subprocess.run(
+        [sys.executable, "-c", _FIRST_FRAME], capture_output=True, text=True, check=True, env=env
+    )
+    imported, frames = (float(x) for x in out.stdout.split())
+    return imported, frames
+
+
+def main(argv=None) -> int:
+    parser = argparse.ArgumentParser(prog="python -m benchmarks.cases_rendering", description=__doc__)
+    parser.add_argument("--size", choices=tuple(GRID), default="small")
+    parser.add_argument("--repeat", type=int, default=3)
+    parser.add_argument("cases", nargs="*", help="case names (default: every render_* case)")
+    args = parser.parse_args(argv)
+    names = args.cases or [name for name in CASES if name.startswith("render_")]
+    rows = []
+    for name in names:
+        rows.extend(run_case(CASES[name], args.size, args.repeat))
+    print(format_table(rows))
+    print("\nvs ours: contender's median / ours (> 1 means ours is faster).\n")
+    print(f"{'case':<26} {'contender':<20} {'ms/frame':>10} {'M samples/s':>12}")
+    for r in rows:
+        if r["seconds"] is None:
+            continue
+        samples = float(r["input"].split()[-2].rstrip("M")) * 1e6
+        print(
+            f"{r['case']:<26} {r['contender']:<20} {r['seconds'] * 1e3:10.1f} {samples / r['seconds'] / 1e6:12.1f}"
+        )
+    imported, warm = first_frame_seconds()
+    with tempfile.TemporaryDirectory() as empty:
+        _, cold = first_frame_seconds(empty)
+    print(
+        f"\nfirst frames in a fresh process (composite + shaded + MIP, 32^3 at 64^2): import {imported:.2f} s, "
+        f"then {warm:.2f} s with Numba's cache warm, {cold:.2f} s compiling from scratch"
+    )
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,240 @@
+"""The ray caster: physics (Beer-Lambert, step independence), geometry (silhouettes), MIP, and the
+Numba kernel against the NumPy peer and against the one-ray primitives."""
+
+import math
+
+import numpy as np
+import pytest
+
+import datasets_gen
+from volvis_edu import Camera, TransferFunction, Volume, render
+from volvis_edu.rendering.compositing import correct_opacity, front_to_back
+from volvis_edu.rendering.raycast import prepare, ray_samples
+
+
+@pytest.fixture(scope="module")
+def phantom():
+    return prepare(datasets_gen.head_phantom(size=32, seed=1))
+
+
+@pytest.fixture(scope="module")
+def phantom_tf():
+    # air transparent, soft tissue faint, blood and bone stronger, with colours per tissue
+    return TransferFunction(
+        [(0, 0.0), (9, 0.0), (30, 0.05), (100, 0.1), (130, 0.4), (170, 0.1), (220, 0.8)],
+        [(0, 0, 0, 0), (40, 0.9, 0.6, 0.5), (130, 0.9, 0.1, 0.1), (255, 1, 1, 0.9)],
+    )
+
+
+CAMERAS = {
+    "front, orthographic": lambda v: Camera.fit(v),
+    "oblique, perspective": lambda v: Camera.fit(v, azimuth=35, elevation=25, projection="perspective"),
+}
+
+
+@pytest.mark.parametrize("camera", list(CAMERAS))
+@pytest.mark.parametrize("mode", ["composite", "shaded", "mip"])
+def test_numba_and_numpy_renderers_agree(phantom, phantom_tf, camera, mode):
+    cam = CAMERAS[camera](phantom)
+    kw = dict(mode=mode, size=(31, 24), step=0.7)
+    fast, fast_counts = render(phantom, phantom_tf, cam, return_counts=True, **kw)
+    slow, slow_counts = render(phantom, phantom_tf, cam, engine="numpy", return_counts=True, **kw)
+    assert np.allclose(fast, slow, rtol=1e-9, atol=1e-9)
+    assert fast[..., 3].max() > 0.3  # something was drawn
+    assert (fast_counts <= slow_counts).all()  # the kernel skips empty space, the peer does not
+
+
+def test_engines_agree_with_every_option(phantom):
+    tf = TransferFunction([(0, 0.0), (60, 0.3), (255, 0.9)], [(0, 0, 0, 1), (255, 1, 1, 0)],
+                          gradient_opacity=[(0, 0.0), (400, 1.0)])  # fmt: skip
+    kw = dict(mode="shaded", size=(13, 17), step=0.4, light=(1, -2, 0.5), supersample=2, early_stop=0.9,
+              unit_distance=0.05, ambient=0.1, diffuse=0.5, specular=0.6, shininess=7.5, premultiplied=False)  # fmt: skip
+    fast = render(phantom, tf, Camera.fit(phantom, azimuth=-70, projection="perspective"), **kw)
+    slow = render(
+        phantom, tf, Camera.fit(phantom, azimuth=-70, projection="perspective"), engine="numpy", **kw
+    )
+    assert fast.shape == (17, 13, 4)
+    assert np.allclose(fast, slow, rtol=1e-9, atol=1e-9)
+
+
+@pytest.mark.parametrize("mode", ["composite", "shaded", "mip"])
+def test_empty_space_skipping_gives_the_same_image(phantom, mode):
+    # opacity only for blood (110..169): most blocks are empty
+    tf = TransferFunction([(0, 0.0), (105, 0.0), (130, 0.6), (170, 0.0), (255, 0.0)], (1, 0.2, 0.1))
+    cam = CAMERAS["oblique, perspective"](phantom)
+    full, n_full = render(phantom, tf, cam, mode=mode, size=(40, 40), skip_empty=False, return_counts=True)
+    for block in (2, 4, 8):
+        skipped, n_skip = render(phantom, tf, cam, mode=mode, size=(40, 40), block=block, return_counts=True)
+        assert np.array_equal(skipped, full)
+        assert n_skip.sum() < (0.8 if block == 2 else 1.0) * n_full.sum()
+    assert full[..., 3].max() > 0.2
+
+
+def test_a_transparent_volume_and_missed_rays_give_nothing(phantom):
+    tf = TransferFunction([(0, 0.0), (255, 0.0)])
+    image, counts = render(phantom, tf, size=(16, 16), return_counts=True)
+    assert not image.any() and not counts.any()  # every block is skipped
+    away = Camera((0, 10, 0), (0, 20, 0))  # looking away from the volume
+    assert not render(phantom, TransferFunction.ct_example(), away, size=(8, 8)).any()
+
+
+def test_early_termination_saves_samples_and_stops_at_the_threshold(phantom):
+    tf = TransferFunction([(0, 0.0), (9, 0.0), (20, 0.5), (255, 0.9)])
+    full, n_full = render(phantom, tf, size=(24, 24), early_stop=1.0, return_counts=True)
+    early, n_early = render(phantom, tf, size=(24, 24), early_stop=0.9, return_counts=True)
+    assert n_early.sum() < 0.6 * n_full.sum()
+    stopped = early[..., 3] < full[..., 3] - 1e-12
+    assert stopped.any() and (early[stopped, 3] >= 0.9).all()
+    assert np.abs(early - full).max() <= 0.1 + 1e-9  # at most the remaining transparency
+
+
+@pytest.mark.parametrize("step", [0.5, 0.37, 1.3])
+def test_a_constant_slab_transmits_by_beer_lambert(step):
+    # density constant in a box 2 x 3 x 1.5 world units; alpha 0.3 per 0.25 world units
+    vol = Volume(np.full((9, 13, 7), 5.0), origin=(0, 0, 0), spacing=(0.25, 0.25, 0.25))
+    tf = TransferFunction([(0, 0.3)], (1.0, 0.5, 0.25))
+    sigma = -math.log(1 - 0.3) / 0.25  # extinction coefficient
+    along_y = Camera((1.0, -5.0, 0.75), (1.0, 0.0, 0.75), parallel_scale=0.5)
+    image = render(vol, tf, along_y, size=(8, 8), step=step, unit_distance=0.25)
+    expected = 1 - math.exp(-sigma * 3.0)  # path length: the box's y extent
+    assert np.allclose(image[..., 3], expected, rtol=1e-9)
+    assert np.allclose(image[..., :3], expected * np.array([1.0, 0.5, 0.25]), rtol=1e-9)
+    # perspective rays cross the slab obliquely: path length = thickness / |d_y|
+    eye = Camera((1.0, -6.0, 0.75), (1.0, 0.0, 0.75), projection="perspective", view_angle=8)
+    image = render(vol, tf, eye, size=(9, 7), step=step, unit_distance=0.25)
+    _, directions = eye.rays((9, 7))
+    path = 3.0 / np.abs(directions[..., 1])
+    assert np.allclose(image[..., 3], 1 - np.exp(-sigma * path), rtol=1e-9)
+
+
+def test_opacity_correction_makes_the_image_independent_of_the_step():
+    vol = datasets_gen.marschner_lobb(size=33)
+    tf = TransferFunction([(0, 0.0), (0.4, 0.0), (0.6, 0.15), (1, 0.3)], [(0, 0, 0, 1), (1, 1, 0.6, 0)])
+    cam = Camera.fit(vol, azimuth=20, elevation=30)
+    voxel = float(vol.spacing.min())
+    kw = dict(size=(40, 40), early_stop=1.0)
+    corrected = [render(vol, tf, cam, step=s, **kw) for s in (0.5, 0.25)]
+    # "uncorrected": the table's opacity is used per sample whatever the step
+    uncorrected = [render(vol, tf, cam, step=s, unit_distance=s * voxel, **kw) for s in (0.5, 0.25)]
+    assert np.abs(corrected[0] - corrected[1]).max() < 0.03
+    assert np.abs(uncorrected[0] - uncorrected[1]).max() > 0.15
+    assert corrected[0][..., 3].max() > 0.5
+
+
+@pytest.mark.parametrize("camera", list(CAMERAS))
+def test_mip_is_the_largest_sample_on_the_ray(phantom, camera):
+    cam = CAMERAS[camera](phantom)
+    identity = TransferFunction([(0, 0.0), (255, 1.0)])  # alpha = value / 255, exactly, in the table
+    image = render(phantom, identity, cam, mode="mip", size=(12, 10), step=0.6)
+    origins, directions = cam.rays((12, 10))
+    checked = 0
+    for row in range(10):
+        for col in range(12):
+            _, _, values, _ = ray_samples(phantom, origins[row, col], directions[row, col], step=0.6)
+            if len(values) == 0:
+                assert image[row, col, 3] == 0
+                continue
+            assert image[row, col, 3] * 255 == pytest.approx(values.max(), abs=1e-6)
+            checked += 1
+    assert checked > 25
+
+
+def test_one_pixel_is_the_front_to_back_composite_of_its_samples(phantom, phantom_tf):
+    cam = CAMERAS["oblique, perspective"](phantom)
+    step, voxel = 0.8, phantom.voxel
+    image = render(phantom, phantom_tf, cam, size=(9, 9), step=step, early_stop=1.0)
+    origins, directions = cam.rays((9, 9))
+    table = phantom_tf.table()
+    table[:, 3] = correct_opacity(table[:, 3], step * voxel, voxel)  # the renderer corrects the table
+    for row, col in [(4, 4), (3, 5), (5, 3)]:
+        _, _, values, widths = ray_samples(phantom, origins[row, col], directions[row, col], step=step)
+        rgba = phantom_tf.lookup(values, table)
+        # the last slab is thinner than a step
+        alphas = 1 - (1 - rgba[:, 3]) ** (widths / (step * voxel))
+        expected, _ = front_to_back(rgba[:, :3], alphas)
+        assert np.allclose(image[row, col], expected, atol=1e-9)
+        assert expected[3] > 0.05
+
+
+@pytest.mark.parametrize("projection", ["orthographic", "perspective"])
+def test_an_opaque_sphere_has_the_right_silhouette(projection):
+    radius = 0.6
+    vol = datasets_gen.sphere(size=48, radius=radius)  # signed distance, negative inside
+    tf = TransferFunction([(-1, 1.0), (0, 1.0), (0.01, 0.0)])
+    cam = Camera(
+        (0.1, -4.0, -0.05), (0.1, 0.0, -0.05), projection=projection, view_angle=30, parallel_scale=1.0
+    )
+    image = render(vol, tf, cam, size=(121, 121), step=0.25)
+    opaque = image[..., 3] > 0.5
+    # in pixels: the visible disc's radius from its area, and its centre
+    if projection == "orthographic":
+        pixel = 2 * cam.parallel_scale / 121
+        expected = radius / pixel
+    else:
+        distance = np.linalg.norm(cam.position - [0, 0, 0])
+        angular = math.asin(radius / distance)  # half the angle the sphere fills
+        expected = math.tan(angular) / math.tan(math.radians(15)) * 121 / 2
+    measured = math.sqrt(opaque.sum() / math.pi)
+    assert measured == pytest.approx(expected, abs=1.0)
+    rows, cols = np.nonzero(opaque)
+    # the sphere sits at the origin: 0.1 left of the view's centre and 0.05 above it
+    assert cols.mean() < 60 and rows.mean() < 60
+
+
+def test_image_orientation_and_premultiplied_colour():
+    at_x = np.zeros((16, 16, 16), np.float32)
+    at_x[12:, 6:10, 6:10] = 1.0  # a block at large x
+    at_z = np.zeros((16, 16, 16), np.float32)
+    at_z[6:10, 6:10, 12:] = 1.0  # a block at large z
+    tf = TransferFunction([(0, 0.0), (0.5, 0.8), (1, 0.8)], (0.2, 0.4, 1.0))
+    # the default view is from +y: +z is up, and +x is to the LEFT (the camera's right is -x)
+    rows, cols = np.nonzero(render(at_x, tf, size=(32, 32))[..., 3] > 0.3)
+    assert 12 < rows.mean() < 20 and cols.mean() < 12
+    image = render(at_z, tf, size=(32, 32))
+    rows, cols = np.nonzero(image[..., 3] > 0.3)
+    assert rows.mean() < 12 and 12 < cols.mean() < 20
+    straight = render(at_z, tf, size=(32, 32), premultiplied=False)
+    alpha = image[..., 3:]
+    shown = alpha[..., 0] > 0
+    assert np.allclose(straight[shown, :3] * alpha[shown], image[shown, :3])
+    assert np.allclose(straight[shown, :3], [0.2, 0.4, 1.0])  # the colour itself, coverage divided out
+
+
+def test_ray_samples_cover_the_path(phantom):
+    t, points, values, widths = ray_samples(phantom, (0.1, -3, 0.2), (0, 1, 0.1), step=0.5)
+    lower, upper = phantom.bounds[:, 0], phantom.bounds[:, 1]
+    assert (points >= lower).all() and (points <= upper).all()
+    assert np.all(np.diff(t) > 0) and len(values) == len(t) == len(widths)
+    # the widths add up to the chord through the box (y from -1 to 1, direction (0, 1, 0.1) normalised)
+    assert widths.sum() == pytest.approx(2 * math.sqrt(1.01))
+    assert [len(a) for a in ray_samples(phantom, (5, 5, 5), (1, 0, 0))] == [0, 0, 0, 0]
+
+
+@pytest.mark.parametrize(
+    ("kwargs", "error", "words"),
+    [
+        ({"tf": "bone"}, TypeError, "tf must be a TransferFunction"),
+        ({"camera": (0, 0, 5)}, TypeError, "camera must be a Camera"),
+        ({"mode": "xray"}, ValueError, "mode"),
+        ({"step": 0}, ValueError, "step"),
+        ({"step": "fine"}, TypeError, "step"),
+        ({"size": (0, 10)}, ValueError, "size[0]"),
+        ({"size": 64}, TypeError, "size"),
+        ({"early_stop": 0}, ValueError, "early_stop"),
+        ({"block": 6}, ValueError, "block"),
+        ({"supersample": 0}, ValueError, "supersample"),
+        ({"engine": "gpu"}, ValueError, "engine"),
+        ({"light": (0, 0, 0)}, ValueError, "light"),
+        ({"unit_distance": -1}, ValueError, "unit_distance"),
+        ({"ambient": -0.1}, ValueError, "ambient"),
+        ({"skip_empty": "yes"}, TypeError, "skip_empty"),
+        ({"volume": np.zeros((4, 4))}, ValueError, "volume"),
+        ({"volume": np.full((4, 4, 4), np.nan)}, ValueError, "volume"),
+    ],
+)
+def test_bad_input_names_the_argument(kwargs, error, words):
+    args = {"volume": np.zeros((4, 4, 4)), "tf": TransferFunction([(0, 0.5)]), "size": (4, 4)} | kwargs
+    volume, tf = args.pop("volume"), args.pop("tf")
+    with pytest.raises(error) as info:
+        render(volume, tf, **args)
+    assert words in str(info.value)

@@ -1,0 +1,289 @@
+"""Isosurface extraction by marching cubes: validation, the two kernel passes, ties and normals.
+
+Three ways to cut a cell, because the lessons compare them:
+
+``"decider"`` (default)
+    The face-walk table with every ambiguous face decided by the asymptotic decider (the
+    bilinear saddle value, :mod:`volvis_edu.cubes.decider`). Neighbouring cells decide a shared
+    face identically, so the surface is watertight, and the face topology follows the data.
+``"consistent"``
+    The face-walk table with the fixed rule "keep the above corners apart" on ambiguous faces.
+    Watertight, but the topology on those faces is an arbitrary choice.
+``"classic"``
+    Lorensen & Cline's 1987 construction: 15 base cases extended to 256 by rotations and by the
+    complement (:func:`volvis_edu.cubes.symmetry.classic_polygons`). It leaves holes where two
+    cells cut a shared ambiguous face differently.
+
+Interior (body) ambiguities. The decider settles the faces; inside the cell each closed loop of
+face segments then becomes its own disc (fan of triangles). The trilinear interpolant can
+instead join two loops by a tube through the cell (cases 4, 6, 7, 10, 12, 13 with the right
+values, Chernyaev's "MC33" sub-cases): those tunnels are not reproduced. The surface stays
+watertight either way (the loops on the faces are the same); lesson 05 measures how often the
+per-cell topology differs from the interpolant's.
+
+Ties. A corner exactly at the iso-value counts as above (``>=``), in every cell alike, and a
+face whose saddle value equals the iso-value joins the above corners; both cells of a face take
+that decision from the same four samples in the same order, so they agree bit for bit. The
+vertices of all intersected edges at such a sample would land on the sample itself and make
+zero-area triangles; instead no vertex comes closer to a sample than 1e-6 of its edge (one
+float32 step where that is finer than float32 resolves): the surface of ``f >= iso - epsilon``,
+"simulation of simplicity". Integer CT data at an integer iso-value therefore gives a closed
+manifold with no holes, no duplicate and no zero-area triangles. (Welding those vertices into
+one would pinch the surface into non-manifold edges wherever two sheets touch at the iso-value.)
+"""
+
+from __future__ import annotations
+
+from contextlib import contextmanager
+from functools import cache
+from numbers import Real
+
+import numba
+import numpy as np
+
+from .. import _fields_kernels
+from .._validate import as_choice, as_finite_scalar
+from ..fields import Volume, as_volume, gradient
+from ..mesh import Mesh
+from . import _kernels as _k
+from .symmetry import classic_polygons
+from .table import (
+    CENTRE,
+    CORNERS,
+    EDGE_AXIS,
+    EDGES,
+    FACE_GRID_CORNERS,
+    decider_table,
+    polygon_table,
+    triangulate,
+)
+
+__all__ = ["METHODS", "edge_vertex", "kernel_tables", "marching_cubes"]
+
+METHODS = ("decider", "consistent", "classic")
+
+# Samples of the gradient computed at once for the normals: the field's gradient is never held
+# in full (3 numbers per sample would be 3x the volume; a few slabs of it are enough).
+_SLAB_SAMPLES = 1 << 23
+# Below this many samples the kernels run on one thread: starting a parallel region costs more
+# than the work (milliseconds when the machine is busy, e.g. with the OpenMP threading layer).
+_PARALLEL_FROM = 1 << 18
+
+
+@contextmanager
+def _threads_for(n_samples: int):
+    if n_samples >= _PARALLEL_FROM:
+        yield
+        return
+    before = numba.get_num_threads()
+    numba.set_num_threads(1)
+    try:
+        yield
+    finally:
+        numba.set_num_threads(before)
+
+
+def _flat_table(polygons_per_config):
+    """Tables without ambiguous-face choices: one sub-case per configuration."""
+    tri_start, tri_edges = [0], []
+    for polygons in polygons_per_config:
+        tri_edges.extend(triangulate(polygons))
+        tri_start.append(len(tri_edges))
+    return (
+        np.zeros(256, dtype=np.int64),
+        np.full((256, 6), -1, dtype=np.int64),
+        np.arange(256, dtype=np.int64),
+        np.array(tri_start, dtype=np.int64),
+        np.array(tri_edges, dtype=np.int64).reshape(-1, 3),
+    )
+
+
+@cache
+def kernel_tables(method: str):
+    """``(n_amb, amb, sub_start, tri_start, tri_edges)`` of a method, as the kernels read them.
+
+    For configuration ``c`` the triangles are ``tri_edges[tri_start[s]:tri_start[s + 1]]`` with
+    ``s = sub_start[c] + d``, where bit m of ``d`` says the decider joins the above corners on face
+    ``amb[c, m]`` (m < ``n_amb[c]``; always 0 for 'consistent' and 'classic').
+    """
+    method = as_choice(method, METHODS, "method")
+    if method == "decider":
+        amb, sub_start, tri_start, tri_edges = decider_table()
+        return (amb >= 0).sum(axis=1).astype(np.int64), amb, sub_start, tri_start, tri_edges.astype(np.int64)
+    return _flat_table(polygon_table() if method == "consistent" else classic_polygons())
+
+
+def _sub_centres(tables) -> np.ndarray:
+    """1 for the sub-cases whose triangles include an extra centre vertex."""
+    _, _, _, tri_start, tri_edges = tables
+    first = tri_edges[np.minimum(tri_start[:-1], len(tri_edges) - 1), 0]
+    return ((first == CENTRE) & (tri_start[1:] > tri_start[:-1])).astype(np.int64)
+
+
+def _as_isos(iso):
+    if isinstance(iso, Real | np.number) or (isinstance(iso, np.ndarray) and iso.ndim == 0):
+        return [as_finite_scalar(iso, "iso")], True
+    try:
+        values = list(iso)
+    except TypeError:
+        raise TypeError(f"iso must be a number or a sequence of numbers, got {type(iso).__name__}") from None
+    if not values:
+        raise ValueError("iso is an empty sequence; give at least one iso-value")
+    return [as_finite_scalar(v, f"iso[{n}]") for n, v in enumerate(values)], False
+
+
+def _chunks(work: np.ndarray, n_chunks: int) -> np.ndarray:
+    """Plane boundaries splitting the planes into runs of about equal work."""
+    n = len(work)
+    n_chunks = max(1, min(n_chunks, n))
+    cum = np.cumsum(work, dtype=np.float64)
+    targets = cum[-1] * np.arange(1, n_chunks) / n_chunks
+    cuts = np.searchsorted(cum, targets, side="right") + 1
+    return np.unique(np.concatenate([[0], np.clip(cuts, 1, n - 1), [n]])).astype(np.int64)
+
+
+def _extract(vol: Volume, iso: float, tables):
+    """Vertices, faces and the first vertex of every x-plane."""
+    data = vol.data
+    nx, ny, nz = data.shape
+    n_amb, amb, sub_start, tri_start, tri_edges = tables
+    corner_offsets = CORNERS
+    plane_vertices = np.zeros(nx, dtype=np.int64)
+    row_triangles = np.zeros((nx, ny), dtype=np.int64)
+    threads = numba.get_num_threads()
+    even = np.unique(np.linspace(0, nx, min(nx, 4 * threads) + 1).astype(np.int64))
+    _k.count_kernel(
+        data, iso, even, n_amb, amb, sub_start, tri_start, corner_offsets, FACE_GRID_CORNERS,
+        _sub_centres(tables), plane_vertices, row_triangles,
+    )  # fmt: skip
+    layer_triangles = row_triangles.sum(axis=1)
+    vert_first = np.concatenate([[0], np.cumsum(plane_vertices)]).astype(np.int64)
+    tri_first = np.concatenate([[0], np.cumsum(layer_triangles)]).astype(np.int64)
+    n_vertices, n_triangles = int(vert_first[-1]), int(tri_first[-1])
+    verts = np.empty((n_vertices, 3), dtype=np.float32)
+    faces = np.empty((n_triangles, 3), dtype=np.int32 if n_vertices < 2**31 else np.int64)
+    if n_triangles:
+        work = plane_vertices + layer_triangles + ny * nz // 8  # the scan of empty cells costs too
+        chunks = _chunks(work, 4 * threads)
+        _k.emit_kernel(
+            data, iso, chunks, vert_first, tri_first, row_triangles,
+            n_amb, amb, sub_start, tri_start, tri_edges, corner_offsets, FACE_GRID_CORNERS,
+            EDGES, EDGE_AXIS, CORNERS[EDGES[:, 0]],
+            vol.origin, vol.spacing, verts, faces,
+        )  # fmt: skip
+    return verts, faces, vert_first
+
+
+def _gradient_normals(vol: Volume, pieces) -> list[np.ndarray]:
+    """Vertex normals: the central-difference gradient, trilinearly interpolated at each vertex.
+
+    The gradient is :func:`volvis_edu.gradient` of a few x-planes at a time (one plane more on
+    each side, so the planes used get true central differences); the interpolation is the
+    library's trilinear kernel on each of its three components.
+    """
+    data = vol.data
+    nx, ny, nz = data.shape
+    out = [np.zeros((len(v), 3), dtype=np.float32) for v, _ in pieces]
+    step = max(1, _SLAB_SAMPLES // (ny * nz))
+    for a in range(0, nx, step):
+        b = min(a + step, nx)
+        spans = [(vf[a], vf[b]) for _, vf in pieces]
+        if all(s == e for s, e in spans):
+            continue
+        lo, hi = max(a - 1, 0), min(b + 2, nx)
+        grad = gradient(Volume(data[lo:hi], spacing=vol.spacing))
+        upper = np.array([hi - lo - 1, ny - 1, nz - 1], dtype=np.float64)
+        for (verts, _), normals, (s, e) in zip(pieces, out, spans, strict=True):
+            if s == e:
+                continue
+            idx = (verts[s:e].astype(np.float64) - vol.origin) / vol.spacing
+            idx[:, 0] -= lo
+            np.clip(idx, 0.0, upper, out=idx)  # float32 rounding may step just outside the grid
+            component = np.empty(e - s)
+            for axis in range(3):
+                _fields_kernels.trilinear_kernel(grad[..., axis], idx, 0.0, component)
+                normals[s:e, axis] = component
+    for normals in out:
+        _k.normalize_kernel(normals)
+    return out
+
+
+def edge_vertex(p0, p1, v0, v1, iso) -> np.ndarray:
+    """Where the iso-value crosses the edge from point p0 (value v0) to p1 (value v1).
+
+    Linear interpolation, as in every cell of :func:`marching_cubes` (the same function):
+    ``p0 + t (p1 - p0)`` with ``t = (iso - v0) / (v1 - v0)``, kept 1e-6 of the edge away from the
+    ends (see the module docstring on ties).
+
+    Examples
+    --------
+    >>> edge_vertex([0, 0, 0], [1, 0, 0], 0.0, 10.0, 2.5)
+    array([0.25, 0.  , 0.  ])
+    """
+    p0 = np.asarray(p0, dtype=np.float64)
+    p1 = np.asarray(p1, dtype=np.float64)
+    v0, v1, iso = (as_finite_scalar(v, name) for v, name in ((v0, "v0"), (v1, "v1"), (iso, "iso")))
+    if (v0 >= iso) == (v1 >= iso):
+        raise ValueError(f"the iso-value {iso} does not cross this edge (v0 = {v0}, v1 = {v1})")
+    return p0 + _k.edge_fraction(v0, v1, iso) * (p1 - p0)
+
+
+def _fill_flat_normals(mesh: Mesh) -> None:
+    """Where the gradient vanishes (a flat spot exactly at a tie) fall back to the faces' normals."""
+    zero = ~mesh.normals.any(axis=1)
+    if zero.any():
+        mesh.normals[zero] = mesh.vertex_normals_from_faces()[zero]
+
+
+def marching_cubes(volume, iso, *, method: str = "decider", normals: bool = True, spacing=None, origin=None):
+    """Extract the isosurface ``f = iso`` of a 3D field as an indexed triangle mesh.
+
+    Parameters
+    ----------
+    volume : Volume or array_like (nx, ny, nz)
+        The sampled field. A plain array is taken with ``spacing`` and ``origin`` (default 1 and 0).
+    iso : float or sequence of float
+        The iso-value; a sequence gives one mesh per value.
+    method : {'decider', 'consistent', 'classic'}, optional
+        How ambiguous faces are cut (see the module docstring). Default 'decider'.
+    normals : bool, optional
+        Compute vertex normals from the trilinearly interpolated central-difference gradient
+        (unit length, pointing toward higher values). Default True.
+    spacing, origin : float or sequence of 3 floats, optional
+        Grid geometry for a plain array (not allowed with a Volume, which carries its own).
+
+    Returns
+    -------
+    Mesh or list of Mesh
+        Vertices in world coordinates (float32), one per intersected edge, placed by linear
+        interpolation; triangles (int32) counter-clockwise seen from the higher values. An
+        iso-value outside the data's range gives an empty mesh.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> x, y, z = np.meshgrid(*[np.linspace(-1, 1, 21)] * 3, indexing="ij")
+    >>> ball = np.sqrt(x**2 + y**2 + z**2)
+    >>> mesh = marching_cubes(ball, 0.6, spacing=0.1, origin=-1)
+    >>> report = mesh.check()
+    >>> report.closed, report.euler_characteristic, round(report.volume, 2)  # 4/3 pi 0.6^3 = 0.905
+    (True, 2, 0.89)
+    >>> [m.n_faces for m in marching_cubes(ball, [0.3, 0.6], normals=False)]
+    [320, 1304]
+    """
+    vol = as_volume(volume, ndim=3, spacing=spacing, origin=origin)
+    method = as_choice(method, METHODS, "method")
+    if not isinstance(normals, bool | np.bool_):
+        raise TypeError(f"normals must be True or False, got {type(normals).__name__}")
+    isos, single = _as_isos(iso)
+    tables = kernel_tables(method)
+    with _threads_for(vol.data.size):
+        raw = [_extract(vol, value, tables) for value in isos]
+        grads = _gradient_normals(vol, [(v, vf) for v, _, vf in raw]) if normals else [None] * len(raw)
+    meshes = []
+    for (verts, faces, _), nrm in zip(raw, grads, strict=True):
+        mesh = Mesh._trusted(verts, faces, nrm)
+        if nrm is not None:
+            _fill_flat_normals(mesh)
+        meshes.append(mesh)
+    return meshes[0] if single else meshes

@@ -1,0 +1,536 @@
+"""Dividing cubes (Cline, Lorensen, Ludke, Crawford and Teeter, 1988): an isosurface as shaded points.
+
+Marching cubes makes triangles; for a fine volume that is millions of triangles, each smaller
+than a pixel. Dividing cubes skips the triangles: every cell that contains the surface is
+divided, again and again, until a piece (a *sub-cell*) projects onto at most one pixel; the
+piece's centre becomes a surface point, shaded with the normal that the field's gradient gives
+there, and drawn into the image with a depth test (z-buffer).
+
+- Values inside a cell come from trilinear interpolation of its 8 corners, so a sub-cell
+  contains the surface exactly when its own 8 (interpolated) corners straddle the iso-value.
+- Normals are the trilinearly interpolated central-difference gradient (``volvis_edu.gradient``)
+  at the point, normalised. Convention: **normals point from inside to outside**. With
+  ``inside="below"`` (the default: signed distances and the course's implicit surfaces, negative
+  inside) that is ``+grad f / |grad f|``, toward *increasing* values; with ``inside="above"``
+  (densities, CT, metaballs) it is ``-grad f / |grad f|``, toward decreasing values.
+- A point covers the pixels whose centres its sub-cell's projected bounding rectangle contains
+  (at most one); because that rectangle is at most a pixel, every pixel whose centre sees the
+  surface gets a point: no holes, and the silhouette is right to within a pixel.
+
+The renderer is a few lines of NumPy and Numba (no VTK): z-buffer, then Lambert diffuse plus
+Phong specular shading with a light from the camera ("headlight").
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from . import _dividing_kernels as _k
+from . import _fields_kernels as _fk
+from ._validate import as_choice, as_finite_scalar, as_points, as_positive_int, as_vector
+from .cuberille import surface_cells
+from .fields import Volume, as_volume, gradient
+
+__all__ = [
+    "DividingCubes",
+    "ViewCamera",
+    "classify_subcell",
+    "dividing_cubes",
+    "render_points",
+    "shade",
+    "surface_normals",
+]
+
+_VERDICTS = ("discard", "point", "split")
+_CHUNK = 4096  # surface cells subdivided together: bounds the memory of the deepest level
+
+
+# ---------------------------------------------------------------------------------------------
+# Camera
+# ---------------------------------------------------------------------------------------------
+
+
+@dataclass(frozen=True)
+class ViewCamera:
+    """Where the eye is and what it sees, described as in VTK/pyvista.
+
+    Any object with these six attributes is accepted where a camera is asked for (e.g.
+    ``volvis_edu.Camera`` of the ray caster), and :meth:`to_pyvista` sets the same view in a
+    pyvista plotter, so a mesh rendered by VTK can be compared pixel for pixel.
+
+    Parameters
+    ----------
+    position : sequence of 3 floats
+        The eye.
+    focal_point : sequence of 3 floats
+        The point looked at; the viewing direction is ``focal_point - position``.
+    view_up : sequence of 3 floats, optional
+        Up in the image (made orthogonal to the viewing direction). Default +z.
+    projection : {"orthographic", "perspective"}, optional
+        Default ``"orthographic"``.
+    parallel_scale : float, optional
+        Orthographic: half the image height in world units. Default 1.
+    view_angle : float, optional
+        Perspective: vertical field of view in degrees. Default 30.
+
+    Examples
+    --------
+    >>> cam = ViewCamera.fit(((-1, 1), (-1, 1), (-1, 1)), azimuth=90, elevation=0)
+    >>> cam.position.round(3).tolist(), round(cam.parallel_scale, 3)
+    ([5.196, 0.0, 0.0], 1.732)
+    """
+
+    position: np.ndarray
+    focal_point: np.ndarray
+    view_up: np.ndarray = field(default_factory=lambda: np.array([0.0, 0.0, 1.0]))
+    projection: str = "orthographic"
+    parallel_scale: float = 1.0
+    view_angle: float = 30.0
+
+    def __post_init__(self):
+        set_ = object.__setattr__  # frozen: validated values are stored once, here
+        set_(self, "position", as_vector(self.position, 3, "position"))
+        set_(self, "focal_point", as_vector(self.focal_point, 3, "focal_point"))
+        set_(self, "view_up", as_vector(self.view_up, 3, "view_up"))
+        set_(self, "projection", as_choice(self.projection, ("orthographic", "perspective"), "projection"))
+        set_(self, "parallel_scale", as_finite_scalar(self.parallel_scale, "parallel_scale"))
+        set_(self, "view_angle", as_finite_scalar(self.view_angle, "view_angle"))
+        if self.parallel_scale <= 0:
+            raise ValueError(f"parallel_scale must be > 0, got {self.parallel_scale}")
+        if not 0 < self.view_angle < 180:
+            raise ValueError(f"view_angle must lie in (0, 180) degrees, got {self.view_angle}")
+        forward = self.focal_point - self.position
+        if not np.linalg.norm(forward) > 0:
+            raise ValueError("focal_point must differ from position (no viewing direction)")
+        if np.linalg.norm(np.cross(forward / np.linalg.norm(forward), self.view_up)) < 1e-9:
+            raise ValueError("view_up must not be zero or parallel to the viewing direction")
+
+    @classmethod
+    def fit(
+        cls, bounds, *, azimuth=30.0, elevation=20.0, zoom=1.0, projection="orthographic", view_angle=30.0
+    ):
+        """A camera on a sphere around ``bounds`` (a Volume or ``((x0, x1), (y0, y1), (z0, z1))``).
+
+        ``azimuth`` turns the eye about +z from +y toward +x, ``elevation`` lifts it toward +z
+        (degrees); the whole box stays in view, ``zoom > 1`` magnifies.
+        """
+        box = np.array(bounds.bounds if isinstance(bounds, Volume) else bounds, dtype=np.float64)
+        if box.shape != (3, 2):
+            raise ValueError(
+                f"bounds must be a Volume or ((x0, x1), (y0, y1), (z0, z1)), got shape {box.shape}"
+            )
+        zoom = as_finite_scalar(zoom, "zoom")
+        if zoom <= 0:
+            raise ValueError(f"zoom must be > 0, got {zoom}")
+        az = math.radians(as_finite_scalar(azimuth, "azimuth"))
+        el = math.radians(as_finite_scalar(elevation, "elevation"))
+        centre = box.mean(axis=1)
+        radius = 0.5 * float(np.linalg.norm(box[:, 1] - box[:, 0])) or 1.0
+        toward_eye = np.array([math.sin(az) * math.cos(el), math.cos(az) * math.cos(el), math.sin(el)])
+        if projection == "perspective":
+            distance = radius / math.sin(math.radians(view_angle) / 2) / zoom
+        else:
+            distance = 3.0 * radius
+        up = (0.0, 0.0, 1.0) if abs(math.cos(el)) > 1e-6 else (0.0, 1.0, 0.0)
+        return cls(centre + distance * toward_eye, centre, up, projection, radius / zoom, view_angle)
+
+    def to_pyvista(self):
+        """The same view as a ``pyvista.Camera`` (``plotter.camera = cam.to_pyvista()``)."""
+        import pyvista as pv
+
+        cam = pv.Camera()
+        cam.position = tuple(self.position)
+        cam.focal_point = tuple(self.focal_point)
+        cam.up = tuple(self.view_up)
+        cam.parallel_projection = self.projection == "orthographic"
+        cam.parallel_scale = self.parallel_scale
+        cam.view_angle = self.view_angle
+        return cam
+
+
+def _camera(camera) -> ViewCamera:
+    if isinstance(camera, ViewCamera):
+        return camera
+    if isinstance(camera, dict):
+        return ViewCamera(**camera)
+    names = ("position", "focal_point", "view_up", "projection", "parallel_scale", "view_angle")
+    if all(hasattr(camera, n) for n in names):
+        return ViewCamera(*(getattr(camera, n) for n in names))
+    raise TypeError(
+        "camera must be a ViewCamera, a dict of its fields, or an object with position, focal_point, "
+        f"view_up, projection, parallel_scale and view_angle (e.g. volvis_edu.Camera); got {type(camera).__name__}"
+    )
+
+
+def _image_size(image_size) -> tuple[int, int]:
+    """``(width, height)``; a single int means a square image."""
+    if isinstance(image_size, int | np.integer) and not isinstance(image_size, bool):
+        n = as_positive_int(int(image_size), "image_size")
+        return n, n
+    if isinstance(image_size, str | bytes) or np.ndim(image_size) != 1 or len(image_size) != 2:
+        raise TypeError(f"image_size must be an int or (width, height) in pixels, got {image_size!r}")
+    return (
+        as_positive_int(image_size[0], "image_size[0] (width)"),
+        as_positive_int(image_size[1], "image_size[1] (height)"),
+    )
+
+
+def _view(camera: ViewCamera, width: int, height: int) -> np.ndarray:
+    forward = camera.focal_point - camera.position
+    forward = forward / np.linalg.norm(forward)
+    right = np.cross(forward, camera.view_up)
+    right /= np.linalg.norm(right)
+    up = np.cross(right, forward)
+    perspective = camera.projection == "perspective"
+    scale = math.tan(math.radians(camera.view_angle) / 2) if perspective else camera.parallel_scale
+    return np.concatenate([camera.position, forward, right, up, [width, height, float(perspective), scale]])
+
+
+# ---------------------------------------------------------------------------------------------
+# The pieces a student writes in lesson 07 (the library's versions)
+# ---------------------------------------------------------------------------------------------
+
+
+def classify_subcell(corner_values, corner_pixels, iso) -> str:
+    """The dividing-cubes stopping rule for one sub-cell: ``"discard"``, ``"point"`` or ``"split"``.
+
+    Parameters
+    ----------
+    corner_values : array_like, shape (2, 2, 2)
+        Field values at the sub-cell's corners (``[a, b, c]``: corner at x = a, y = b, z = c).
+    corner_pixels : array_like, shape (2, 2, 2, 2)
+        Where each corner lands in the image, ``(x, y)`` in pixels.
+    iso : float
+
+    Returns
+    -------
+    str
+        ``"discard"`` when the corners do not straddle ``iso`` (min < iso <= max): no surface
+        inside; ``"point"`` when the projection's bounding rectangle is at most 1 pixel wide and
+        at most 1 pixel high; ``"split"`` otherwise.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> corners = np.indices((2, 2, 2)).sum(axis=0) - 1.5     # -1.5 ... 1.5: straddles 0
+    >>> pixels = np.moveaxis(np.indices((2, 2, 2))[:2], 0, -1) * 0.6
+    >>> classify_subcell(corners, pixels, 0.0), classify_subcell(corners, 3 * pixels, 0.0)
+    ('point', 'split')
+    >>> classify_subcell(corners + 10, pixels, 0.0)
+    'discard'
+    """
+    values = np.asarray(corner_values, dtype=np.float64)
+    pixels = np.asarray(corner_pixels, dtype=np.float64)
+    if values.shape != (2, 2, 2):
+        raise ValueError(f"corner_values must have shape (2, 2, 2), got {values.shape}")
+    if pixels.shape != (2, 2, 2, 2):
+        raise ValueError(f"corner_pixels must have shape (2, 2, 2, 2) (x, y per corner), got {pixels.shape}")
+    iso = as_finite_scalar(iso, "iso")
+    flat = values.transpose(2, 1, 0).ravel()  # corner a + 2b + 4c, the kernels' order
+    xs, ys = pixels[..., 0], pixels[..., 1]
+    return _VERDICTS[_k.classify(flat, xs.min(), xs.max(), ys.min(), ys.max(), iso)]
+
+
+def surface_normals(gradients, *, inside: str = "below") -> np.ndarray:
+    """Unit normals from gradients, pointing from inside to outside.
+
+    ``inside="below"`` (f < iso inside: signed distances) gives ``g / |g|``; ``"above"`` gives
+    ``-g / |g|``. A zero gradient gives the zero vector (such a point is lit by ambient light only).
+
+    Examples
+    --------
+    >>> surface_normals([[0.0, 3.0, 4.0]]).tolist()
+    [[0.0, 0.6, 0.8]]
+    >>> surface_normals([[0.0, 3.0, 4.0]], inside="above").tolist()
+    [[-0.0, -0.6, -0.8]]
+    """
+    g, lead = as_points(gradients, 3, "gradients")
+    sign = 1.0 if as_choice(inside, ("below", "above"), "inside") == "below" else -1.0
+    out = np.empty_like(g)
+    _k.normals_kernel(g, sign, out)
+    return out.reshape(*lead, 3)
+
+
+def shade(
+    normals, light, *, view=None, ambient=0.15, diffuse=0.85, specular=0.0, shininess=32.0
+) -> np.ndarray:
+    """Grey-level Lambert/Phong intensity of unit normals under a distant white light.
+
+    ``ambient + diffuse * max(0, n . l) + specular * max(0, r . v)^shininess``, where ``l`` is the
+    unit direction toward the light, ``r = 2 (n . l) n - l`` its mirror direction and ``v`` the unit
+    direction toward the eye (needed only when ``specular > 0``). The light and view directions are
+    normalised here; the normals must already be unit vectors (:func:`surface_normals`).
+
+    Examples
+    --------
+    >>> round(float(shade([0.0, 0.0, 1.0], [0.0, 1.0, 1.0])), 4)   # 0.15 + 0.85 cos 45 degrees
+    0.751
+    >>> float(shade([0.0, 0.0, -1.0], [0.0, 0.0, 1.0]))            # facing away: ambient only
+    0.15
+    """
+    n, lead = as_points(normals, 3, "normals")
+    light = _unit(as_vector(light, 3, "light"), "light")
+    for name, value in (("ambient", ambient), ("diffuse", diffuse), ("specular", specular)):
+        as_finite_scalar(value, name)
+    if specular and view is None:
+        raise ValueError("view is needed for a specular term (the unit direction toward the eye)")
+    if view is None:
+        v = np.zeros_like(n)
+    else:
+        v, _ = as_points(np.broadcast_to(np.asarray(view, dtype=np.float64), n.shape), 3, "view")
+        v = v / np.linalg.norm(v, axis=1, keepdims=True)
+    out = np.empty(len(n))
+    _k.shade_kernel(n, light, np.ascontiguousarray(v), float(ambient), float(diffuse), float(specular),
+                    as_finite_scalar(shininess, "shininess"), out)  # fmt: skip
+    out = out.reshape(lead)
+    return float(out) if out.ndim == 0 else out
+
+
+def _unit(vector: np.ndarray, name: str) -> np.ndarray:
+    length = float(np.linalg.norm(vector))
+    if length == 0:
+        raise ValueError(f"{name} must not be the zero vector")
+    return vector / length
+
+
+# ---------------------------------------------------------------------------------------------
+# Dividing cubes
+# ---------------------------------------------------------------------------------------------
+
+
+@dataclass(frozen=True, repr=False)
+class DividingCubes:
+    """What :func:`dividing_cubes` returns.
+
+    Attributes
+    ----------
+    points : ndarray of float32, shape (n, 3)
+        Surface points (sub-cell centres) in world coordinates.
+    normals : ndarray of float32, shape (n, 3)
+        Unit normals, inside to outside (see the module's convention).
+    level : ndarray of int8, shape (n,)
+        How often the point's cell was halved: its sub-cell is ``spacing / 2**level`` wide.
+    image : ndarray of float32, shape (height, width, 3)
+        The shaded picture, RGB in [0, 1].
+    depth : ndarray of float32, shape (height, width)
+        Distance along the viewing direction of each pixel's point; ``inf`` on the background.
+    tested : tuple of int
+        Sub-cells judged at each level (level 0: the surface cells).
+    """
+
+    points: np.ndarray
+    normals: np.ndarray
+    level: np.ndarray
+    image: np.ndarray
+    depth: np.ndarray
+    tested: tuple
+
+    def __repr__(self) -> str:
+        h, w = self.depth.shape
+        return f"DividingCubes({len(self.points)} points, image {w}x{h}, levels tested {self.tested})"
+
+
+def dividing_cubes(
+    volume,
+    iso,
+    camera=None,
+    image_size=256,
+    *,
+    inside: str = "below",
+    max_level: int | None = None,
+    color=(0.9, 0.75, 0.55),
+    background=(1.0, 1.0, 1.0),
+    light=None,
+    ambient: float = 0.15,
+    diffuse: float = 0.85,
+    specular: float = 0.25,
+    shininess: float = 32.0,
+    two_sided: bool = True,
+) -> DividingCubes:
+    """Render the iso-surface of a 3D field by dividing cubes: shaded points, z-buffered.
+
+    Parameters
+    ----------
+    volume : Volume or array_like (nx, ny, nz)
+        The field (a plain array means origin 0 and spacing 1).
+    iso : float
+        The iso-value.
+    camera : ViewCamera, volvis_edu.Camera, dict or None, optional
+        The view (orthographic or perspective). None: ``ViewCamera.fit(volume)``.
+    image_size : int or (width, height), optional
+        Pixels; an int gives a square image. Default 256.
+    inside : {"below", "above"}, optional
+        Which side of ``iso`` is inside; only the normals' sign depends on it. Default ``"below"``.
+    max_level : int, optional
+        Stop halving after this many levels even if the sub-cells are still larger than a pixel
+        (each then covers all the pixels its projection covers): the picture "as it refines".
+        Default: no limit, sub-cells stop at one pixel.
+    color, background : RGB in [0, 1], optional
+        Surface and background colours.
+    light : sequence of 3 floats, optional
+        Direction toward a distant light; default: from the eye (a headlight).
+    ambient, diffuse, specular, shininess : float, optional
+        Phong coefficients (see :func:`shade`).
+    two_sided : bool, optional
+        Light the back of open surfaces as their front (flip normals facing away). Default True.
+
+    Returns
+    -------
+    DividingCubes
+        ``points``, ``normals``, ``level``, ``image`` (h, w, 3), ``depth`` (h, w), ``tested``.
+
+    Examples
+    --------
+    >>> import datasets_gen
+    >>> ball = datasets_gen.sphere(size=16, radius=0.6)
+    >>> cam = ViewCamera((0, 0, 5), (0, 0, 0), view_up=(0, 1, 0), parallel_scale=1.0)
+    >>> result = dividing_cubes(ball, 0.0, cam, 32)
+    >>> result.image.shape, bool(np.isinf(result.depth[0, 0])), bool(np.isfinite(result.depth[16, 16]))
+    ((32, 32, 3), True, True)
+    >>> bool(np.allclose(np.linalg.norm(result.normals, axis=1), 1, atol=1e-5))
+    True
+    """
+    vol = as_volume(volume, ndim=3)
+    iso = as_finite_scalar(iso, "iso")
+    cam = ViewCamera.fit(vol) if camera is None else _camera(camera)
+    width, height = _image_size(image_size)
+    sign = 1.0 if as_choice(inside, ("below", "above"), "inside") == "below" else -1.0
+    last = 60 if max_level is None else as_positive_int(max_level, "max_level", minimum=0)
+    view = _view(cam, width, height)
+    origin, spacing = vol.origin, vol.spacing
+    data = vol.data
+
+    cells = np.argwhere(surface_cells(vol, iso))
+    leaves = []  # (lower corner, size, rectangle, depth, level) of the sub-cells that became points
+    tested = [0] * (last + 1)
+    for start in range(0, len(cells), _CHUNK):
+        lower = cells[start : start + _CHUNK].astype(np.float64)
+        values = np.empty((len(lower), 8), dtype=np.float64)
+        _k.cell_corners(data, cells[start : start + _CHUNK], values)
+        size = 1.0
+        for level in range(last + 1):
+            tested[level] += len(lower)
+            code = np.empty(len(lower), dtype=np.int8)
+            rect = np.zeros((len(lower), 4), dtype=np.int32)
+            depth = np.zeros(len(lower))
+            _k.classify_level(
+                lower, size, values, origin, spacing, view, iso, level == last, code, rect, depth
+            )
+            is_point = code == _k.POINT
+            if is_point.any():
+                leaves.append((lower[is_point], size, rect[is_point], depth[is_point], level))
+            split = code == _k.SPLIT
+            if not split.any():
+                break
+            lower, values = _split(data, lower[split], values[split], size, iso)
+            size *= 0.5
+    tested = tuple(t for t in tested if t)
+
+    if leaves:
+        centres = np.concatenate([lo + 0.5 * s for lo, s, *_ in leaves])
+        rect = np.concatenate([r for _, _, r, _, _ in leaves])
+        depth = np.concatenate([d for *_, d, _ in leaves])
+        level = np.concatenate([np.full(len(lo), lv, np.int8) for lo, *_, lv in leaves])
+    else:
+        centres, rect, depth = np.zeros((0, 3)), np.zeros((0, 4), np.int32), np.zeros(0)
+        level = np.zeros(0, np.int8)
+    grads = _gradient_at(vol, centres)
+    normals = np.empty_like(grads)
+    _k.normals_kernel(grads, sign, normals)
+    points = origin + centres * spacing
+    image, zbuf = _render(points, normals, rect, depth, view, light, color, background,
+                          ambient, diffuse, specular, shininess, two_sided)  # fmt: skip
+    return DividingCubes(points.astype(np.float32), normals.astype(np.float32), level, image, zbuf, tested)
+
+
+def _split(data, lower, values, size, iso):
+    """Children of the parents that straddle iso: 19 new values each, by trilinear interpolation."""
+    points = np.empty((19 * len(lower), 3))
+    _k.new_points(lower, size, points)
+    new_values = np.empty(len(points))
+    _fk.trilinear_kernel(data, points, math.nan, new_values)
+    kept = np.empty(len(lower), dtype=np.int64)
+    _k.count_children(values, new_values, iso, kept)
+    child_lower = np.empty((int(kept.sum()), 3))
+    child_values = np.empty((len(child_lower), 8))
+    _k.fill_children(lower, size, values, new_values, iso, np.cumsum(kept) - kept, child_lower, child_values)
+    return child_lower, child_values
+
+
+def _gradient_at(vol: Volume, index_points: np.ndarray) -> np.ndarray:
+    """The central-difference gradient, trilinearly interpolated at points given as grid indices."""
+    grads = np.empty((len(index_points), 3))
+    if len(index_points):
+        g = gradient(vol)
+        out = np.empty(len(index_points))
+        for axis in range(3):
+            _fk.trilinear_kernel(g[..., axis], index_points, math.nan, out)
+            grads[:, axis] = out
+    return grads
+
+
+def _render(points, normals, rect, depth, view, light, color, background,
+            ambient, diffuse, specular, shininess, two_sided):  # fmt: skip
+    width, height = int(view[12]), int(view[13])
+    color = np.clip(as_vector(color, 3, "color"), 0, 1)
+    background = np.clip(as_vector(background, 3, "background"), 0, 1)
+    light_dir = -view[3:6] if light is None else _unit(as_vector(light, 3, "light"), "light")
+    for name, value in (("ambient", ambient), ("diffuse", diffuse), ("specular", specular)):
+        as_finite_scalar(value, name)
+    shininess = as_finite_scalar(shininess, "shininess")
+    winner = np.full((height, width), -1, dtype=np.int64)
+    zbuf = np.full((height, width), np.inf)
+    _k.zbuffer(np.ascontiguousarray(rect), np.ascontiguousarray(depth), winner, zbuf)
+    image = np.empty((height, width, 3), dtype=np.float32)
+    _k.shade_pixels(winner, np.ascontiguousarray(points, dtype=np.float64), np.ascontiguousarray(normals, np.float64),
+                    view, light_dir, color, background, float(ambient), float(diffuse), float(specular), shininess,
+                    bool(two_sided), image)  # fmt: skip
+    return image, zbuf.astype(np.float32)
+
+
+def render_points(
+    points,
+    normals,
+    camera,
+    image_size=256,
+    *,
+    color=(0.9, 0.75, 0.55),
+    background=(1.0, 1.0, 1.0),
+    light=None,
+    ambient: float = 0.15,
+    diffuse: float = 0.85,
+    specular: float = 0.25,
+    shininess: float = 32.0,
+    two_sided: bool = True,
+) -> tuple[np.ndarray, np.ndarray]:
+    """Splat arbitrary points with unit normals into a z-buffered, Phong-shaded RGB image.
+
+    Each point lights the one pixel its projection falls in, if it is the nearest there (the
+    renderer :func:`dividing_cubes` uses, with one-pixel splats).
+
+    Returns
+    -------
+    image : ndarray of float32, shape (height, width, 3)
+    depth : ndarray of float32, shape (height, width); ``inf`` where no point landed
+
+    Examples
+    --------
+    >>> cam = ViewCamera((0, 0, 5), (0, 0, 0), view_up=(0, 1, 0), parallel_scale=1.0)
+    >>> image, depth = render_points([[0, 0, 0], [0, 0, 1]], [[0, 0, 1], [0, 0, 1]], cam, 4)
+    >>> float(depth[2, 2]), int((depth < np.inf).sum())   # the nearer point wins pixel (2, 2)
+    (4.0, 1)
+    """
+    pts, _ = as_points(points, 3, "points")
+    nrm, _ = as_points(normals, 3, "normals")
+    if len(nrm) != len(pts):
+        raise ValueError(f"normals must have one row per point: {len(nrm)} normals for {len(pts)} points")
+    width, height = _image_size(image_size)
+    view = _view(_camera(camera), width, height)
+    rect = np.empty((len(pts), 4), dtype=np.int32)
+    depth = np.empty(len(pts))
+    _k.point_pixels(pts, view, rect, depth)
+    return _render(pts, nrm, rect, depth, view, light, color, background,
+                   ambient, diffuse, specular, shininess, two_sided)  # fmt: skip

@@ -1,0 +1,184 @@
+"""Lesson 05 — ambiguity: the asymptotic decider on one face, and counting the holes it prevents."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from ...cubes.decider import joins_above, saddle_value
+from ...mesh import boundary_loops, connected_components
+from ..compare import close, exact
+from ..exercise import Case, Exercise, Mistake
+from ..registry import register
+
+# ---------------------------------------------------------------------------------------------
+# 05.asymptotic_decider — join the above corners of an ambiguous face, or keep them apart?
+# ---------------------------------------------------------------------------------------------
+
+
+def _decider_reference(f00, f10, f01, f11, iso):
+    f = [float(v) for v in (f00, f10, f01, f11)]
+    return float(saddle_value(*f)), bool(joins_above(*f, float(iso)))
+
+
+def _saddle(f00, f10, f01, f11):
+    return (f00 * f11 - f10 * f01) / (f00 + f11 - f10 - f01)
+
+
+def _decide_by(value, rule):
+    """A mistake: the saddle value ``value(corners)`` and a decision ``rule(value, corners, iso)``."""
+
+    def decider(f00, f10, f01, f11, iso):
+        v = value(f00, f10, f01, f11)
+        return v, bool(rule(v, (f00, f10, f01, f11), iso))
+
+    return decider
+
+
+def _faces():
+    """(name, f00, f10, f01, f11, iso): ambiguous faces with the above pair on either diagonal."""
+    return [
+        ("above diagonal (00, 11), saddle 0.2 > 0", 2.0, -1.0, -1.0, 1.0, 0.0),
+        ("above diagonal (00, 11), saddle < 0", 1.0, -2.0, -1.0, 0.5, 0.0),
+        ("above diagonal (10, 01), saddle > 0", -1.0, 3.0, 2.0, -0.5, 0.0),
+        ("above diagonal (10, 01), saddle < 0", -2.0, 1.0, 0.5, -1.5, 0.0),
+        ("iso 5: saddle 51/9 = 5.67 above it", 9.0, 3.0, 4.0, 7.0, 5.0),
+        ("iso 5: saddle 42/9 = 4.67 below it", 8.0, 2.0, 3.0, 6.0, 5.0),
+        ("face centre above iso but saddle below", 3.0, -1.0, -0.9, 0.2, 0.0),
+        ("saddle exactly at iso: joined (ties count as above)", 2.0, -1.0, -2.0, 1.0, 0.0),
+    ]
+
+
+def _decider_cases():
+    return [Case(name, (a, b, c, d, iso)) for name, a, b, c, d, iso in _faces()]
+
+
+def _decider_hidden(rng):
+    cases = []
+    while len(cases) < 8:
+        v = rng.normal(size=4) * 3
+        iso = float(rng.normal())
+        above = v >= iso
+        if above[0] == above[3] != above[1] == above[2]:
+            cases.append(Case(f"random ambiguous face {len(cases)}", (*[float(x) for x in v], iso)))
+    return cases
+
+
+register(Exercise(
+    id="05.asymptotic_decider",
+    function="asymptotic_decider",
+    signature="asymptotic_decider(f00, f10, f01, f11, iso) -> (saddle_value, joined)",
+    points=3,
+    summary="for an ambiguous face with corner values f00, f10, f01, f11: the bilinear interpolant's saddle "
+            "value, and True when the two above corners are connected across the face (saddle value >= iso)",
+    reference=_decider_reference,
+    public_cases=_decider_cases,
+    hidden_cases=_decider_hidden,
+    compare=close(rtol=1e-9, atol=1e-9, components="saddle joined"),
+    mistakes=[
+        Mistake("iso ignored", _decide_by(_saddle, lambda v, f, iso: v >= 0),
+                "compare the saddle value with the iso-value, not with 0"),
+        Mistake("wrong side", _decide_by(_saddle, lambda v, f, iso: v < iso),
+                "your saddle value is right, but you compared it with the wrong side: the above corners are "
+                "joined when the saddle value is ABOVE the iso-value (f* >= iso), the saddle then belongs "
+                "to the above region"),
+        Mistake("face centre", _decide_by(lambda a, b, c, d: (a + b + c + d) / 4, lambda v, f, iso: v >= iso),
+                "the mean of the four corners is the value at the face's centre, not at the saddle; use "
+                "f* = (f00 f11 - f10 f01) / (f00 + f11 - f10 - f01)"),
+        Mistake("plus in the numerator",
+                _decide_by(lambda a, b, c, d: (a * d + b * c) / (a + d - b - c), lambda v, f, iso: v >= iso),
+                "the saddle value is (f00 f11 - f10 f01) / (f00 + f11 - f10 - f01): a minus in the numerator"),
+    ],
+    generic_hint="the saddle of f(s, t) = f00 (1-s)(1-t) + f10 s(1-t) + f01 (1-s)t + f11 st is where both "
+                 "partial derivatives vanish; its value f* decides: joined when f* >= iso",
+))
+
+# ---------------------------------------------------------------------------------------------
+# 05.count_holes — how many holes has a mesh?
+# ---------------------------------------------------------------------------------------------
+
+
+def _holes_reference(faces):
+    return boundary_loops(np.asarray(faces, dtype=np.int64).reshape(-1, 3))
+
+
+def _boundary_edge_count(faces):
+    f = np.asarray(faces, dtype=np.int64).reshape(-1, 3)
+    e = np.sort(np.concatenate([f[:, [0, 1]], f[:, [1, 2]], f[:, [2, 0]]]), axis=1)
+    _, counts = np.unique(e, axis=0, return_counts=True)
+    return int((counts == 1).sum())
+
+
+def _directed_loops(faces):
+    """Edges counted as directed pairs: (a, b) and (b, a) look different, so every edge is a
+    'boundary' edge and every connected piece of the mesh one 'loop'."""
+    return connected_components(np.asarray(faces, dtype=np.int64).reshape(-1, 3))[0]
+
+
+def _closed_cube():
+    quads = [(0, 1, 3, 2), (4, 6, 7, 5), (0, 4, 5, 1), (2, 3, 7, 6), (0, 2, 6, 4), (1, 5, 7, 3)]
+    return np.array([t for a, b, c, d in quads for t in ((a, b, c), (a, c, d))], dtype=np.int64)
+
+
+def _grid_faces(n=6, m=5):
+    """A square grid of n x m quads, triangulated: an open sheet (one hole: its rim)."""
+    idx = np.arange((n + 1) * (m + 1)).reshape(n + 1, m + 1)
+    faces = []
+    for i in range(n):
+        for j in range(m):
+            a, b, c, d = idx[i, j], idx[i + 1, j], idx[i + 1, j + 1], idx[i, j + 1]
+            faces += [(a, b, c), (a, c, d)]
+    return np.array(faces, dtype=np.int64)
+
+
+def _holes_cases():
+    from ...cubes import marching_cubes
+    import datasets_gen as dg
+
+    cube = _closed_cube()
+    sheet = _grid_faces()
+    punched = np.delete(sheet, [14, 15, 40], axis=0)  # the quad at (1, 2) and one triangle further on
+    leaky = marching_cubes(dg.white_noise(size=8, seed=3), 0.0, method="classic", normals=False)
+    return [
+        Case("a closed cube: no holes", (cube,)),
+        Case("the cube without one triangle", (np.delete(cube, [4], axis=0),)),
+        Case("the cube without two far-apart triangles", (np.delete(cube, [0, 3], axis=0),)),
+        Case("an open sheet: its rim is one loop", (sheet,)),
+        Case("the sheet with two holes punched in it", (punched,)),
+        Case("'classic' marching cubes on white noise, 8^3", (leaky.faces.astype(np.int64),)),
+    ]
+
+
+def _holes_hidden(rng):
+    from ...cubes import marching_cubes
+    import datasets_gen as dg
+
+    cases = []
+    for k in range(3):
+        vol = dg.white_noise(size=int(rng.integers(6, 10)), seed=int(rng.integers(1 << 30)))
+        mesh = marching_cubes(vol, float(rng.uniform(-0.3, 0.3)), method="classic", normals=False)
+        cases.append(Case(f"classic mesh {k}", (mesh.faces.astype(np.int64),)))
+    return cases
+
+
+register(Exercise(
+    id="05.count_holes",
+    function="count_holes",
+    signature="count_holes(faces) -> int",
+    points=3,
+    summary="the number of holes of a triangle mesh: loops formed by its boundary edges (edges of exactly one triangle)",
+    reference=_holes_reference,
+    public_cases=_holes_cases,
+    hidden_cases=_holes_hidden,
+    compare=exact(),
+    timeout=10.0,
+    mistakes=[
+        Mistake("boundary edges counted", _boundary_edge_count,
+                "that is the number of boundary edges; a hole is a whole LOOP of them: group the boundary "
+                "edges into connected loops (they share vertices) and count the loops"),
+        Mistake("directed edges", _directed_loops,
+                "an edge (a, b) of one triangle and (b, a) of its neighbour are the same edge: sort each pair "
+                "(min, max) before counting how many triangles use it"),
+    ],
+    generic_hint="count how many triangles use each (sorted) edge; edges used once are boundary edges; "
+                 "connected groups of boundary edges (through shared vertices) are the holes",
+))

@@ -1,0 +1,436 @@
+"""Lesson 07 — opaque cubes (cuberille) and dividing cubes."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from ... import cuberille, dividing
+from ..compare import Verdict, close, exact
+from ..exercise import Case, Exercise, Mistake
+from ..registry import register
+
+# ---------------------------------------------------------------------------------------------
+# 07.surface_cells — which cells contain the surface
+# ---------------------------------------------------------------------------------------------
+
+
+def _surface_reference(f, iso):
+    return cuberille.surface_cells(np.asarray(f), iso)
+
+
+def _corner_stack(f):
+    """The 8 corner values of every cell, stacked on a first axis (a + 2b + 4c)."""
+    f = np.asarray(f, dtype=np.float64)
+    nx, ny, nz = f.shape
+    return np.stack(
+        [f[a : nx - 1 + a, b : ny - 1 + b, c : nz - 1 + c] for c in (0, 1) for b in (0, 1) for a in (0, 1)]
+    )
+
+
+def _ties_inside(f, iso):
+    corners = _corner_stack(f)
+    return (corners.min(axis=0) <= iso) & (corners.max(axis=0) >= iso)
+
+
+def _strict(f, iso):
+    corners = _corner_stack(f)
+    return (corners.min(axis=0) < iso) & (corners.max(axis=0) > iso)
+
+
+def _one_face(f, iso):
+    corners = _corner_stack(f)[:4]  # the four corners with c = 0
+    return (corners.min(axis=0) < iso) & (corners.max(axis=0) >= iso)
+
+
+def _x_edges_only(f, iso):
+    f = np.asarray(f, dtype=np.float64)
+    below = f < iso
+    crossing = below[1:] != below[:-1]  # the cell's x-edge at its lower corner only
+    return crossing[:, :-1, :-1]
+
+
+def _solid_inside(f, iso):
+    return _corner_stack(f).max(axis=0) < iso
+
+
+def _surface_cases():
+    from datasets_gen import head_phantom, metaballs, sphere
+
+    ramp = np.add.outer(np.add.outer(np.arange(4.0), np.zeros(3)), np.zeros(3))  # f = x index
+    return [
+        Case("sphere (signed distance), 8^3, iso 0", (sphere(size=8).data, 0.0)),
+        Case("metaballs 10^3, iso 0.5", (metaballs(size=10, n=3, seed=2).data, 0.5)),
+        Case("ramp f = i, iso 1 (a sample equals iso)", (ramp, 1.0)),
+        Case("head phantom 12^3 (integers), iso 95: many ties", (head_phantom(size=12, noise=0).data, 95.0)),
+        Case("ramp f = i, iso 1.5", (ramp, 1.5)),
+    ]
+
+
+def _surface_hidden(rng):
+    from datasets_gen import smooth_noise
+
+    cases = []
+    for _ in range(4):
+        shape = tuple(int(n) for n in rng.integers(3, 9, size=3))
+        ints = rng.integers(0, 4, size=shape).astype(np.float64)
+        cases.append(Case(f"random integers {shape}, iso 2", (ints, 2.0)))
+        noise = smooth_noise(size=shape, seed=int(rng.integers(1 << 30)), sigma=1.0).data
+        cases.append(Case(f"smooth noise {shape}", (noise, float(rng.uniform(-0.5, 0.5)))))
+    return cases
+
+
+def _surface_picture(case, answer, expected):
+    import matplotlib.pyplot as plt
+
+    answer = np.asarray(answer)
+    if answer.shape != np.shape(expected):
+        return None
+    wrong = answer.astype(bool) != expected
+    k = int(np.argmax(wrong.sum(axis=(0, 1))))
+    fig, axes = plt.subplots(1, 2, figsize=(7.5, 3.4), constrained_layout=True)
+    for ax, img, title in ((axes[0], answer[:, :, k], "yours"), (axes[1], expected[:, :, k], "reference")):
+        ax.imshow(img.T.astype(float), origin="lower", cmap="Greys", vmin=0, vmax=1.3)
+        bad = np.argwhere(wrong[:, :, k])
+        ax.plot(bad[:, 0], bad[:, 1], "rx", ms=8, label="differs")
+        ax.set_title(f"{title}: surface cells (dark), slice k = {k}")
+        ax.set_xlabel("cell i (x)")
+        ax.set_ylabel("cell j (y)")
+    axes[0].legend(loc="upper right", fontsize=8)
+    return fig
+
+
+register(Exercise(
+    id="07.surface_cells",
+    function="surface_cells",
+    signature="surface_cells(f, iso) -> bool array of shape (nx - 1, ny - 1, nz - 1)",
+    points=3,
+    summary="True for the cells whose 8 corner values straddle iso: at least one corner below iso "
+            "(f < iso) and at least one not below (f >= iso)",
+    reference=_surface_reference,
+    public_cases=_surface_cases,
+    hidden_cases=_surface_hidden,
+    compare=exact(),
+    mistakes=[
+        Mistake("ties inside", _ties_inside,
+                "a corner equal to iso counts as 'not below' (f >= iso): a cell whose corners are all >= iso "
+                "holds no crossing, even if one of them equals iso. Use min < iso <= max"),
+        Mistake("strict", _strict,
+                "a cell with a corner exactly at iso and another below it does contain the surface: "
+                "use min < iso <= max, not min < iso < max"),
+        Mistake("one face", _one_face,
+                "you looked at four corners (one face of the cell); the surface can cross the cell through "
+                "the other four: use all eight"),
+        Mistake("x edges only", _x_edges_only,
+                "you tested one edge of each cell; a cell contains the surface when any two of its 8 corners "
+                "are on different sides of iso"),
+        Mistake("inside cells", _solid_inside,
+                "those are the cells entirely inside (all corners below iso); the opaque-cubes model keeps the "
+                "cells the surface passes through: some corners below, some not"),
+    ],
+    generic_hint="take the minimum and the maximum of the 8 corner values of each cell "
+                 "(slices f[a:nx-1+a, b:ny-1+b, c:nz-1+c] for a, b, c in {0, 1}); "
+                 "the cell is a surface cell when min < iso <= max",
+    picture=_surface_picture,
+))
+
+# ---------------------------------------------------------------------------------------------
+# 07.shell_faces — the faces between solid and empty cells
+# ---------------------------------------------------------------------------------------------
+
+
+def _shell_reference(solid):
+    return cuberille.boundary_faces(np.asarray(solid, dtype=bool))
+
+
+def _face_rows(solid, *, everything=False, border=True, from_empty=False, flip=False):
+    """Faces of the boxes of ``solid`` as (i, j, k, axis, step) rows, with the mistakes' options."""
+    solid = np.asarray(solid, dtype=bool)
+    cells = ~solid if from_empty else solid
+    rows = []
+    for i, j, k in np.argwhere(cells):
+        for axis in range(3):
+            for step in (-1, 1):
+                n = [i, j, k]
+                n[axis] += step
+                outside = not all(0 <= n[a] < solid.shape[a] for a in range(3))
+                if outside:
+                    if from_empty or not border:
+                        continue
+                    neighbour_solid = False
+                else:
+                    neighbour_solid = bool(solid[tuple(n)])
+                wanted = neighbour_solid if from_empty else (everything or not neighbour_solid)
+                if wanted:
+                    rows.append((i, j, k, axis, -step if flip else step))
+    return np.array(rows, dtype=np.int64).reshape(-1, 5)
+
+
+def _sorted_rows(value):
+    arr = np.asarray(value)
+    if arr.size == 0:
+        return np.zeros((0, 5), dtype=np.int64), ""
+    if arr.dtype.kind not in "iub" and not (arr.dtype.kind == "f" and np.all(arr == np.round(arr))):
+        return None, "the rows must hold integers (i, j, k, axis, step)"
+    if arr.ndim != 2 or arr.shape[1] != 5:
+        return None, f"your answer has shape {arr.shape}; expected one row (i, j, k, axis, step) per face: (m, 5)"
+    arr = arr.astype(np.int64)
+    return arr[np.lexsort(arr.T[::-1])], ""
+
+
+def _same_faces(answer, expected) -> Verdict:
+    got, problem = _sorted_rows(answer)
+    if got is None:
+        return Verdict(False, problem)
+    exp, _ = _sorted_rows(expected)
+    if got.shape == exp.shape and np.array_equal(got, exp):
+        return Verdict(True)
+    mine = {tuple(r) for r in got.tolist()}
+    theirs = {tuple(r) for r in exp.tolist()}
+    extra = sorted(mine - theirs)
+    missing = sorted(theirs - mine)
+    parts = [f"you gave {len(got)} faces, the shell has {len(exp)}"]
+    if len(mine) < len(got):
+        parts.append(f"{len(got) - len(mine)} of your rows are repeated")
+    if extra:
+        parts.append(f"{len(extra)} of yours are not shell faces, e.g. {extra[0]}")
+    if missing:
+        parts.append(f"{len(missing)} shell faces are missing, e.g. {missing[0]}")
+    return Verdict(False, "; ".join(parts))
+
+
+def _shell_cases():
+    from datasets_gen import sphere
+
+    one = np.zeros((3, 3, 3), bool)
+    one[1, 1, 1] = True
+    block = np.zeros((4, 4, 4), bool)
+    block[1:3, 1:3, 1:3] = True
+    ell = np.zeros((3, 3, 2), bool)
+    ell[0, :, 0] = True
+    ell[:, 0, 0] = True
+    corner = np.zeros((2, 2, 2), bool)
+    corner[0, 0, 0] = True  # on the grid's border: its outer faces belong to the shell
+    rng = np.random.default_rng(7)
+    return [
+        Case("one solid cell in the middle", (one,)),
+        Case("a 2x2x2 block", (block,)),
+        Case("an L of 5 cells touching the border", (ell,)),
+        Case("one cell in the corner of the grid", (corner,)),
+        Case("random cells 4x3x3", (rng.random((4, 3, 3)) < 0.5,)),
+        Case("surface cells of a sphere, 8^3", (cuberille.surface_cells(sphere(size=8), 0.0),)),
+    ]
+
+
+def _shell_hidden(rng):
+    cases = []
+    for k in range(4):
+        shape = tuple(int(n) for n in rng.integers(2, 6, size=3))
+        cases.append(Case(f"random cells {shape} ({k})", (rng.random(shape) < rng.uniform(0.3, 0.7),)))
+    return cases
+
+
+register(Exercise(
+    id="07.shell_faces",
+    function="shell_faces",
+    signature="shell_faces(solid) -> int array (m, 5), one row (i, j, k, axis, step) per face",
+    points=4,
+    summary="the faces of the solid cells that face a non-solid neighbour (outside the grid counts as "
+            "not solid): solid cell (i, j, k) and the direction step * e_axis (step -1 or +1) toward "
+            "the neighbour; any order",
+    reference=_shell_reference,
+    public_cases=_shell_cases,
+    hidden_cases=_shell_hidden,
+    compare=_same_faces,
+    mistakes=[
+        Mistake("all six faces", lambda s: _face_rows(s, everything=True),
+                "you emitted all six faces of every solid cell; a face between two solid cells is hidden "
+                "inside the model: emit only faces whose neighbour is not solid (that makes a closed shell)"),
+        Mistake("border faces missing", lambda s: _face_rows(s, border=False),
+                "the faces on the border of the grid are missing: outside the grid nothing is solid, so a "
+                "solid cell on the border needs its outer face too, or the shell has holes"),
+        Mistake("from the empty side", lambda s: _face_rows(s, from_empty=True),
+                "you described each face from the empty cell; give the solid cell and the step from it "
+                "toward its empty neighbour (that is also the outward normal)"),
+        Mistake("step reversed", lambda s: _face_rows(s, flip=True),
+                "step points the wrong way: it goes from the solid cell toward its non-solid neighbour "
+                "(+1 for the neighbour at index + 1)"),
+    ],
+    generic_hint="for each solid cell and each of the 6 directions (axis 0, 1, 2; step -1, +1), look at "
+                 "the neighbour; emit (i, j, k, axis, step) when it is outside the grid or not solid",
+    error_hints=[("IndexError", "a neighbour index of -1 or n is outside the grid: test the bounds before "
+                  "reading solid[neighbour] (negative indices wrap around in NumPy)")],
+))
+
+# ---------------------------------------------------------------------------------------------
+# 07.classify_subcell — the dividing-cubes stopping rule
+# ---------------------------------------------------------------------------------------------
+
+
+def _classify_reference(corner_values, corner_pixels, iso):
+    return dividing.classify_subcell(corner_values, corner_pixels, iso)
+
+
+def _same_word(answer, expected) -> Verdict:
+    if not isinstance(answer, str):
+        return Verdict(False, f"return one of the strings 'discard', 'point', 'split', not a {type(answer).__name__}")
+    if answer.strip().lower() == expected:
+        return Verdict(True)
+    return Verdict(False, f"got {answer!r}, expected {expected!r}")
+
+
+def _rule(values, pixels, iso, *, surface=True, ties=False, size="box", strict=False):
+    v = np.asarray(values, dtype=np.float64)
+    p = np.asarray(pixels, dtype=np.float64)
+    if surface:
+        below = (v < iso) if not ties else (v <= iso)
+        if below.all() or not below.any():
+            return "discard"
+    if size == "box":
+        w, h = np.ptp(p[..., 0]), np.ptp(p[..., 1])
+        small = (w < 1 and h < 1) if strict else (w <= 1 and h <= 1)
+    elif size == "width":
+        small = np.ptp(p[..., 0]) <= 1
+    elif size == "area":
+        small = np.ptp(p[..., 0]) * np.ptp(p[..., 1]) <= 1
+    else:  # one edge of the box
+        small = np.linalg.norm(p[1, 0, 0] - p[0, 0, 0]) <= 1 and np.linalg.norm(p[0, 1, 0] - p[0, 0, 0]) <= 1
+    return "point" if small else "split"
+
+
+def _box(origin, ex, ey, ez):
+    """Pixel positions of the 8 corners of a sub-cell whose edges project to ex, ey, ez."""
+    a, b, c = np.indices((2, 2, 2))
+    return np.asarray(origin, float) + a[..., None] * ex + b[..., None] * ey + c[..., None] * ez
+
+
+def _classify_cases():
+    ramp = np.indices((2, 2, 2)).sum(axis=0).astype(float) - 1.4  # -1.4 .. 1.6: straddles 0
+    axis_aligned = lambda s: _box((10.0, 20.0), np.array([s, 0.0]), np.array([0.0, s]), np.array([0.0, 0.0]))  # noqa: E731
+    diagonal = _box((40.0, 40.0), np.array([0.5, 0.3]), np.array([-0.3, 0.5]), np.array([0.2, -0.25]))
+    return [
+        Case("surface inside, 0.5 px", (ramp, axis_aligned(0.5), 0.0)),
+        Case("surface inside, 3 px", (ramp, axis_aligned(3.0), 0.0)),
+        Case("no surface (all corners above), 3 px", (ramp + 5, axis_aligned(3.0), 0.0)),
+        Case("no surface (all corners below), 0.5 px", (ramp - 5, axis_aligned(0.5), 0.0)),
+        Case("surface inside, exactly 1 px", (ramp, axis_aligned(1.0), 0.0)),
+        Case("1.5 px wide, 0.5 px high", (ramp, _box((5, 5), np.array([1.5, 0]), np.array([0, 0.5]), np.zeros(2)), 0.0)),
+        Case("0.5 px wide, 1.5 px high", (ramp, _box((5, 5), np.array([0.5, 0]), np.array([0, 1.5]), np.zeros(2)), 0.0)),
+        Case("tilted: every edge < 1 px, the projection > 1 px", (ramp, diagonal, 0.0)),
+        Case("corners 0 .. 3 and iso 0: one corner at iso", (ramp + 1.4, axis_aligned(3.0), 0.0)),
+    ]
+
+
+def _classify_hidden(rng):
+    cases = []
+    for k in range(8):
+        values = rng.normal(size=(2, 2, 2)) + rng.choice([-2.0, 0.0, 0.0, 2.0])
+        edges = rng.normal(size=(3, 2)) * rng.choice([0.2, 0.5, 1.0])
+        cases.append(Case(f"random sub-cell {k}", (values, _box(rng.uniform(0, 100, 2), *edges), 0.0)))
+    return cases
+
+
+register(Exercise(
+    id="07.classify_subcell",
+    function="classify_subcell",
+    signature="classify_subcell(corner_values, corner_pixels, iso) -> 'discard' | 'point' | 'split'",
+    points=3,
+    summary="the stopping rule: 'discard' when the 8 corner values do not straddle iso; 'point' when the "
+            "bounding rectangle of the 8 projected corners (corner_pixels[a, b, c] = (x, y)) is at most 1 "
+            "pixel wide and high; else 'split'",
+    reference=_classify_reference,
+    public_cases=_classify_cases,
+    hidden_cases=_classify_hidden,
+    compare=_same_word,
+    mistakes=[  # "ties" first: on the one case with a corner at iso both it and "no surface test" split
+        Mistake("ties", lambda v, p, iso: _rule(v, p, iso, ties=True),
+                "a corner equal to iso counts as not below: straddling means min < iso <= max"),
+        Mistake("no surface test", lambda v, p, iso: _rule(v, p, iso, surface=False),
+                "you subdivide sub-cells that do not contain the surface: when all 8 corners are on one side "
+                "of iso, the trilinear field inside is too (its extremes are at the corners), so discard it"),
+        Mistake("width only", lambda v, p, iso: _rule(v, p, iso, size="width"),
+                "you checked only the width of the projection; it must be at most one pixel high too"),
+        Mistake("area", lambda v, p, iso: _rule(v, p, iso, size="area"),
+                "width x height <= 1 lets a long thin projection through; require width <= 1 and height <= 1"),
+        Mistake("one edge", lambda v, p, iso: _rule(v, p, iso, size="edge"),
+                "the projection of a box is larger than any one of its edges: take the bounding rectangle "
+                "(min and max of x and of y) of all 8 projected corners"),
+        Mistake("strict", lambda v, p, iso: _rule(v, p, iso, strict=True),
+                "'at most one pixel': a projection exactly 1 pixel wide is small enough (<= 1, not < 1)"),
+    ],
+    generic_hint="first the surface test on the values (min < iso <= max, else 'discard'), then the size "
+                 "test on the pixels: width = max x - min x, height = max y - min y over the 8 corners",
+))
+
+# ---------------------------------------------------------------------------------------------
+# 07.shade_point — a surface point's normal and Lambert brightness from its gradient
+# ---------------------------------------------------------------------------------------------
+
+AMBIENT, DIFFUSE = 0.15, 0.85
+
+
+def _shade_reference(gradient, light):
+    n = dividing.surface_normals(np.asarray(gradient, dtype=np.float64))
+    intensity = dividing.shade(n, light, ambient=AMBIENT, diffuse=DIFFUSE, specular=0.0)
+    return np.append(n, intensity)
+
+
+def _shade_wrong(gradient, light, *, normalise=True, sign=1.0, light_unit=True, clamp="max", ambient=AMBIENT):
+    g = np.asarray(gradient, dtype=np.float64)
+    n = sign * (g / np.linalg.norm(g) if normalise else g)
+    l_ = np.asarray(light, dtype=np.float64)
+    if light_unit:
+        l_ = l_ / np.linalg.norm(l_)
+    d = float(n @ l_)
+    d = max(0.0, d) if clamp == "max" else (abs(d) if clamp == "abs" else d)
+    return np.append(n, ambient + DIFFUSE * d)
+
+
+def _shade_cases():
+    return [
+        Case("facing the light, |g| = 2", ([0.0, 0.0, 2.0], [0.0, 0.0, 1.0])),
+        Case("45 degrees, |g| = 0.5", ([0.0, 0.3, 0.4], [0.0, 1.0, 0.0])),
+        Case("light direction not unit length", ([1.0, 0.0, 0.0], [3.0, 4.0, 0.0])),
+        Case("facing away from the light", ([0.0, 0.0, -1.5], [0.2, 0.0, 1.0])),
+        Case("oblique, |g| = 3", ([1.0, 2.0, 2.0], [1.0, 1.0, 1.0])),
+    ]
+
+
+def _shade_hidden(rng):
+    cases = []
+    for k in range(6):
+        g = rng.normal(size=3) * rng.uniform(0.2, 5)
+        light = rng.normal(size=3) * rng.uniform(0.5, 3)
+        cases.append(Case(f"random gradient and light {k}", (g.tolist(), light.tolist())))
+    return cases
+
+
+register(Exercise(
+    id="07.shade_point",
+    function="shade_point",
+    signature="shade_point(gradient, light) -> array [nx, ny, nz, intensity]",
+    points=3,
+    summary="unit outward normal n = g / |g| of a field that is negative inside, and the Lambert "
+            "intensity 0.15 + 0.85 * max(0, n . l) for the unit light direction l = light / |light|",
+    reference=_shade_reference,
+    public_cases=_shade_cases,
+    hidden_cases=_shade_hidden,
+    compare=close(rtol=1e-7, atol=1e-9),
+    mistakes=[
+        Mistake("not normalised", lambda g, l: _shade_wrong(g, l, normalise=False),
+                "the normal must have length 1: divide the gradient by its length |g| (a steep field would "
+                "otherwise look brighter than a flat one)"),
+        Mistake("inward", lambda g, l: _shade_wrong(g, l, sign=-1.0),
+                "your normal points inward: the field is negative inside and grows outward, so the outward "
+                "normal is +g / |g|"),
+        Mistake("light not normalised", lambda g, l: _shade_wrong(g, l, light_unit=False),
+                "normalise the light direction too: n . l is the cosine of the angle only for unit vectors"),
+        Mistake("no clamp", lambda g, l: _shade_wrong(g, l, clamp="none"),
+                "a surface facing away from the light gets no diffuse light: use max(0, n . l)"),
+        Mistake("absolute value", lambda g, l: _shade_wrong(g, l, clamp="abs"),
+                "|n . l| lights the side facing away from the light; use max(0, n . l)"),
+        Mistake("no ambient", lambda g, l: _shade_wrong(g, l, ambient=0.0),
+                "add the ambient term 0.15, so surfaces facing away from the light are dark grey, not black"),
+    ],
+    generic_hint="n = g / |g|; l = light / |light|; intensity = 0.15 + 0.85 * max(0, n . l); "
+                 "return [n[0], n[1], n[2], intensity]",
+))

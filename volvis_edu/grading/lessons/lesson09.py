@@ -1,0 +1,505 @@
+"""Lesson 09 — the emission-absorption model and compositing (one ray at a time)."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from ...rendering import compositing
+from ..compare import close
+from ..exercise import Case, Exercise, Mistake
+from ..registry import register
+
+# ---------------------------------------------------------------------------------------------
+# Rays to composite: hand-made ones, and rays through the head phantom classified by the
+# lecture's CT transfer function (their opacities corrected for the step).
+# ---------------------------------------------------------------------------------------------
+
+
+def _phantom_ray(size: int, x: float, z: float, step: float = 0.5, *, seed: int = 0):
+    """Colours and step-corrected opacities of the samples of one ray through the head phantom."""
+    from datasets_gen import head_phantom
+
+    from ...rendering import TransferFunction
+    from ...rendering.raycast import ray_samples
+
+    vol = head_phantom(size=size, seed=seed)
+    tf = TransferFunction.ct_example()
+    _, _, values, widths = ray_samples(vol, (x, 3.0, z), (0.0, -1.0, 0.0), step=step)
+    rgba = tf(values)
+    # The table's opacities are per voxel; each slab is `widths` thick (the last one thinner).
+    alphas = compositing.correct_opacity(rgba[:, 3], widths, float(vol.spacing.min()))
+    return np.ascontiguousarray(rgba[:, :3]), np.ascontiguousarray(alphas)
+
+
+def _random_ray(rng, n: int):
+    colors = rng.uniform(0, 1, size=(n, 3))
+    alphas = rng.uniform(0, 0.6, size=n) * (rng.uniform(size=n) < 0.7)  # some empty samples
+    return colors, alphas
+
+
+def _ray_cases():
+    red_then_blue = (np.array([[1.0, 0.0, 0.0], [0.0, 0.0, 1.0]]), np.array([0.5, 1.0]))
+    fog = (np.tile([0.2, 0.6, 1.0], (6, 1)), np.full(6, 0.25))
+    rng = np.random.default_rng(9)
+    colors, alphas = _random_ray(rng, 12)
+    return [
+        Case("red (alpha 0.5) in front of opaque blue", red_then_blue),
+        Case("six samples of the same blue fog", fog),
+        Case("twelve random samples", (colors, alphas)),
+        Case("a ray through the phantom's eye level", _phantom_ray(32, 0.24, -0.15)),
+        Case("a ray through the top of the head", _phantom_ray(32, -0.1, 0.6)),
+    ]
+
+
+def _ray_hidden(rng):
+    cases = []
+    for k in range(3):
+        cases.append(Case(f"random ray {k}", _random_ray(rng, int(rng.integers(3, 40)))))
+    for k in range(2):
+        x, z = rng.uniform(-0.6, 0.6, size=2)
+        cases.append(
+            Case(f"phantom ray {k}", _phantom_ray(24, float(x), float(z), step=float(rng.uniform(0.4, 1.2))))
+        )
+    return cases
+
+
+def _front_to_back_reference(colors, alphas):
+    return compositing.front_to_back(colors, alphas)[0]
+
+
+def _back_to_front_reference(colors, alphas):
+    return compositing.back_to_front(colors, alphas)
+
+
+def _over_from_the_front(colors, alphas):
+    """The back-to-front "over" formula, but looping from the front sample (wrong order)."""
+    c, a = np.asarray(colors, float), np.asarray(alphas, float)
+    color, opacity = np.zeros(3), 0.0
+    for i in range(len(a)):
+        color = a[i] * c[i] + (1 - a[i]) * color
+        opacity = a[i] + (1 - a[i]) * opacity
+    return np.append(color, opacity)
+
+
+def _ftb_not_premultiplied(colors, alphas):
+    c, a = np.asarray(colors, float), np.asarray(alphas, float)
+    color, opacity = np.zeros(3), 0.0
+    for i in range(len(a)):
+        color = color + (1 - opacity) * c[i]
+        opacity = opacity + (1 - opacity) * a[i]
+    return np.append(color, opacity)
+
+
+def _ftb_no_transparency(colors, alphas):
+    c, a = np.asarray(colors, float), np.asarray(alphas, float)
+    color, opacity = np.zeros(3), 0.0
+    for i in range(len(a)):
+        color = color + a[i] * c[i]
+        opacity = opacity + (1 - opacity) * a[i]
+    return np.append(color, opacity)
+
+
+def _ftb_summed_opacity(colors, alphas):
+    rgba = compositing.front_to_back(colors, alphas)[0]
+    rgba[3] = float(np.sum(alphas))
+    return rgba
+
+
+def _ftb_weighted_by_opacity(colors, alphas):
+    c, a = np.asarray(colors, float), np.asarray(alphas, float)
+    color, opacity = np.zeros(3), 0.0
+    for i in range(len(a)):
+        color = color + opacity * a[i] * c[i]
+        opacity = opacity + (1 - opacity) * a[i]
+    return np.append(color, opacity)
+
+
+def _btf_not_premultiplied(colors, alphas):
+    c, a = np.asarray(colors, float), np.asarray(alphas, float)
+    color, opacity = np.zeros(3), 0.0
+    for i in range(len(a) - 1, -1, -1):
+        color = c[i] + (1 - a[i]) * color
+        opacity = a[i] + (1 - a[i]) * opacity
+    return np.append(color, opacity)
+
+
+def _btf_last_alpha(colors, alphas):
+    rgba = compositing.back_to_front(colors, alphas)
+    rgba[3] = float(np.asarray(alphas, float)[0]) if len(alphas) else 0.0
+    return rgba
+
+
+def _btf_swapped_weights(colors, alphas):
+    c, a = np.asarray(colors, float), np.asarray(alphas, float)
+    color, opacity = np.zeros(3), 0.0
+    for i in range(len(a) - 1, -1, -1):
+        color = (1 - a[i]) * c[i] + a[i] * color
+        opacity = a[i] + (1 - a[i]) * opacity
+    return np.append(color, opacity)
+
+
+_NOT_PREMULTIPLIED = (
+    "a slab of opacity alpha emits alpha * colour (alpha is its coverage): multiply each sample's "
+    "colour by its alpha before adding it"
+)
+
+register(
+    Exercise(
+        id="09.front_to_back",
+        function="front_to_back",
+        signature="front_to_back(colors, alphas) -> array [R, G, B, A]",
+        points=3,
+        summary="composite one ray from the eye outward: colors (n, 3) and alphas (n,), nearest sample "
+        "first; return the accumulated (premultiplied) colour and opacity",
+        reference=_front_to_back_reference,
+        public_cases=_ray_cases,
+        hidden_cases=_ray_hidden,
+        compare=close(rtol=1e-9, atol=1e-9, components="R G B A"),
+        mistakes=[
+            Mistake(
+                "back-to-front formula from the front",
+                _over_from_the_front,
+                "that is the back-to-front formula C = alpha c + (1 - alpha) C run from the front sample: "
+                "it puts the first sample BEHIND the others. From the front, a new sample is seen through "
+                "what is already in front: C += (1 - A) alpha c, A += (1 - A) alpha",
+            ),
+            Mistake("colour not premultiplied", _ftb_not_premultiplied, _NOT_PREMULTIPLIED),
+            Mistake(
+                "transparency in front ignored",
+                _ftb_no_transparency,
+                "each sample is dimmed by everything in front of it: weight its alpha * colour by the "
+                "transparency accumulated so far, (1 - A)",
+            ),
+            Mistake(
+                "weighted by the opacity in front",
+                _ftb_weighted_by_opacity,
+                "the light of a sample reaches the eye through the transparency in front, (1 - A), not "
+                "through the opacity A",
+            ),
+            Mistake(
+                "opacities summed",
+                _ftb_summed_opacity,
+                "opacities do not add (they would pass 1): transparencies multiply, so A += (1 - A) alpha",
+            ),
+        ],
+        generic_hint="keep two running values, colour C and opacity A, both 0 at the eye; for each sample "
+        "from the front: C += (1 - A) alpha_i c_i, then A += (1 - A) alpha_i",
+        error_hints=[("index", "colors has one row (r, g, b) per sample: colors[i] is a length-3 array")],
+    )
+)
+
+register(
+    Exercise(
+        id="09.back_to_front",
+        function="back_to_front",
+        signature="back_to_front(colors, alphas) -> array [R, G, B, A]",
+        points=2,
+        summary="composite the same ray from the far end toward the eye with the 'over' operator; same "
+        "inputs (nearest sample first) and the same answer as front to back",
+        reference=_back_to_front_reference,
+        public_cases=_ray_cases,
+        hidden_cases=_ray_hidden,
+        compare=close(rtol=1e-9, atol=1e-9, components="R G B A"),
+        mistakes=[
+            Mistake(
+                "looped from the front",
+                _over_from_the_front,
+                "the samples are given nearest first: back to front means starting with the LAST one, "
+                "e.g. for i in range(n - 1, -1, -1)",
+            ),
+            Mistake("colour not premultiplied", _btf_not_premultiplied, _NOT_PREMULTIPLIED),
+            Mistake(
+                "weights swapped",
+                _btf_swapped_weights,
+                "the sample in front covers a fraction alpha of what is behind: "
+                "C = alpha c + (1 - alpha) C, not (1 - alpha) c + alpha C",
+            ),
+            Mistake(
+                "opacity not accumulated",
+                _btf_last_alpha,
+                "the opacity accumulates too, with the same operator: A = alpha + (1 - alpha) A",
+            ),
+        ],
+        generic_hint="start with C = 0, A = 0 behind the volume; for each sample from the back: "
+        "C = alpha_i c_i + (1 - alpha_i) C and A = alpha_i + (1 - alpha_i) A",
+    )
+)
+
+# ---------------------------------------------------------------------------------------------
+# 09.slab_opacity — opacity of a thinner or thicker slab
+# ---------------------------------------------------------------------------------------------
+
+
+def _slab_reference(alpha, thickness, reference):
+    return compositing.correct_opacity(alpha, thickness, reference)
+
+
+def _slab_cases():
+    return [
+        Case("the lecture's example: 0.8 for 2 mm, what for 1 mm?", (0.8, 1.0, 2.0)),
+        Case("a thicker slab: 0.3 for 0.5, what for 1.5?", (0.3, 1.5, 0.5)),
+        Case("an opaque slab stays opaque", (1.0, 0.2, 1.0)),
+        Case("a table of opacities, half a voxel", (np.array([0.0, 0.1, 0.5, 0.9, 0.99]), 0.5, 1.0)),
+        Case("the same thickness changes nothing", (np.array([0.2, 0.7]), 0.75, 0.75)),
+    ]
+
+
+def _slab_hidden(rng):
+    cases = []
+    for k in range(4):
+        alpha = rng.uniform(0, 1, size=int(rng.integers(1, 8)))
+        thickness, reference = rng.uniform(0.1, 3, size=2)
+        cases.append(Case(f"random slabs {k}", (alpha, float(thickness), float(reference))))
+    return cases
+
+
+register(
+    Exercise(
+        id="09.slab_opacity",
+        function="slab_opacity",
+        signature="slab_opacity(alpha, thickness, reference) -> float or array",
+        points=2,
+        summary="alpha is the opacity of a slab `reference` thick; return the opacity of a slab "
+        "`thickness` thick of the same material (alpha may be an array)",
+        reference=_slab_reference,
+        public_cases=_slab_cases,
+        hidden_cases=_slab_hidden,
+        compare=close(rtol=1e-9, atol=1e-12),
+        mistakes=[
+            Mistake(
+                "linear",
+                lambda a, t, r: np.asarray(a, float) * t / r,
+                "opacity is not proportional to thickness (0.8 for 2 mm would give 0.4 for 1 mm, and more "
+                "than 1 for 5 mm): TRANSPARENCIES multiply, so 1 - alpha' = (1 - alpha)^(thickness / reference)",
+            ),
+            Mistake(
+                "not corrected",
+                lambda a, t, r: np.asarray(a, float) * 1.0,
+                "you returned alpha unchanged: a thinner slab must be more transparent, a thicker one more opaque",
+            ),
+            Mistake(
+                "exponent upside down",
+                lambda a, t, r: 1 - (1 - np.asarray(a, float)) ** (r / t),
+                "the exponent is thickness / reference (how many reference slabs fit in the new one), "
+                "not reference / thickness",
+            ),
+            Mistake(
+                "transparency returned",
+                lambda a, t, r: (1 - np.asarray(a, float)) ** (t / r),
+                "that is the new slab's transparency; its opacity is 1 minus that",
+            ),
+            Mistake(
+                "power of the opacity",
+                lambda a, t, r: np.asarray(a, float) ** (t / r),
+                "raise the transparency 1 - alpha to the power, not alpha itself",
+            ),
+        ],
+        generic_hint="a slab k times thicker is k slabs in a row; transparencies multiply, so its "
+        "transparency is (1 - alpha)^k with k = thickness / reference",
+    )
+)
+
+# ---------------------------------------------------------------------------------------------
+# 09.mip_ray — maximum intensity projection of one ray
+# ---------------------------------------------------------------------------------------------
+
+
+def _mip_reference(samples, step):
+    return np.array(compositing.maximum_intensity(samples, step))
+
+
+def _phantom_samples(size, x, z, step):
+    from datasets_gen import head_phantom
+
+    from ...rendering.raycast import ray_samples
+
+    vol = head_phantom(size=size, noise=0)
+    return ray_samples(vol, (x, 3.0, z), (0.0, -1.0, 0.0), step=step)[2]
+
+
+def _mip_cases():
+    return [
+        Case("one bright sample", (np.array([0.1, 0.3, 0.9, 0.2]), 1.0)),
+        Case("two equal maxima: the nearer counts", (np.array([0.2, 0.8, 0.1, 0.8, 0.5]), 0.5)),
+        Case("the maximum at the far end", (np.arange(6.0), 0.25)),
+        Case("a ray through the phantom (skull, then brain)", (_phantom_samples(32, 0.1, 0.3, 0.5), 0.5)),
+    ]
+
+
+def _mip_hidden(rng):
+    cases = []
+    for k in range(3):
+        samples = rng.integers(0, 6, size=int(rng.integers(4, 30))).astype(float)  # ties likely
+        cases.append(Case(f"integer samples {k}", (samples, float(rng.uniform(0.1, 2)))))
+    cases.append(
+        Case("phantom ray", (_phantom_samples(24, *map(float, rng.uniform(-0.5, 0.5, 2)), 0.7), 0.7))
+    )
+    return cases
+
+
+def _mip_picture(case, answer, expected):
+    import matplotlib.pyplot as plt
+
+    samples, step = case.args
+    answer = np.asarray(answer, dtype=float).ravel()
+    depth = np.arange(len(samples)) * step
+    fig, ax = plt.subplots(figsize=(6, 2.8), constrained_layout=True)
+    ax.plot(depth, samples, "o-", color="0.5", label="samples along the ray")
+    ax.plot(expected[1], expected[0], "*", ms=16, color="C2", label="expected (value, depth)")
+    if answer.shape == (2,) and np.isfinite(answer).all():
+        ax.plot(answer[1], answer[0], "x", ms=12, mew=3, color="C3", label="yours")
+    ax.set_xlabel("depth along the ray (world units)")
+    ax.set_ylabel("sample value")
+    ax.set_title(case.name, fontsize=10)
+    ax.legend(fontsize=8)
+    return fig
+
+
+register(
+    Exercise(
+        id="09.mip_ray",
+        function="mip_ray",
+        signature="mip_ray(samples, step) -> array [maximum, depth]",
+        points=1,
+        summary="maximum intensity projection of one ray: the largest sample and the depth "
+        "(index * step) of the first sample holding it",
+        reference=_mip_reference,
+        public_cases=_mip_cases,
+        hidden_cases=_mip_hidden,
+        compare=close(rtol=1e-12, atol=1e-12, components="maximum depth"),
+        mistakes=[
+            Mistake(
+                "last maximum",
+                lambda s, h: np.array([np.max(s), (len(s) - 1 - int(np.argmax(np.asarray(s)[::-1]))) * h]),
+                "with equal maxima report the FIRST one, nearest to the eye (np.argmax does that)",
+            ),
+            Mistake(
+                "index instead of depth",
+                lambda s, h: np.array([np.max(s), float(np.argmax(s))]),
+                "the depth is the distance along the ray: the sample's index times step",
+            ),
+            Mistake(
+                "average",
+                lambda s, h: np.array([np.mean(s), float(np.argmax(s)) * h]),
+                "that is the average along the ray (an X-ray-like image); MIP keeps the largest sample",
+            ),
+            Mistake(
+                "sum",
+                lambda s, h: np.array([np.sum(s), float(np.argmax(s)) * h]),
+                "that is the sum along the ray; MIP keeps the largest sample",
+            ),
+        ],
+        generic_hint="np.argmax(samples) is the index of the first largest sample; depth = index * step",
+        picture=_mip_picture,
+    )
+)
+
+# ---------------------------------------------------------------------------------------------
+# 09.early_termination — stop compositing once the ray is (nearly) opaque
+# ---------------------------------------------------------------------------------------------
+
+
+def _early_reference(colors, alphas, threshold):
+    rgba, count = compositing.front_to_back(colors, alphas, early_stop=threshold)
+    return np.append(rgba, count)
+
+
+def _early_cases():
+    rng = np.random.default_rng(4)
+    thick = (rng.uniform(0, 1, (30, 3)), rng.uniform(0.2, 0.5, 30))
+    return [
+        Case(
+            "stops at the second sample",
+            (np.array([[1.0, 0, 0], [0, 1.0, 0], [0, 0, 1.0]]), np.array([0.6, 0.9, 0.5]), 0.95),
+        ),
+        Case("never reaches the threshold", (np.full((5, 3), 0.5), np.full(5, 0.1), 0.99)),
+        Case("thick fog, threshold 0.99", (*thick, 0.99)),
+        Case("thick fog, threshold 0.9", (*thick, 0.9)),
+        Case("through the phantom, threshold 0.95", (*_phantom_ray(32, 0.0, 0.2), 0.95)),
+    ]
+
+
+def _early_hidden(rng):
+    cases = []
+    for k in range(4):
+        n = int(rng.integers(5, 40))
+        colors, alphas = rng.uniform(0, 1, (n, 3)), rng.uniform(0, 0.5, n)
+        cases.append(Case(f"random ray {k}", (colors, alphas, float(rng.uniform(0.5, 0.99)))))
+    return cases
+
+
+def _early_all(colors, alphas, threshold):
+    rgba, count = compositing.front_to_back(colors, alphas)
+    return np.append(rgba, count)
+
+
+def _early_drops_last(colors, alphas, threshold):
+    """Stops before compositing the sample that would reach the threshold (leaves it out)."""
+    c, a = np.asarray(colors, float), np.asarray(alphas, float)
+    color, opacity, count = np.zeros(3), 0.0, 0
+    for i in range(len(a)):
+        if opacity + (1 - opacity) * a[i] >= threshold:
+            break
+        color = color + (1 - opacity) * a[i] * c[i]
+        opacity = opacity + (1 - opacity) * a[i]
+        count += 1
+    return np.append(np.append(color, opacity), count)
+
+
+def _early_index(colors, alphas, threshold):
+    rgba, count = compositing.front_to_back(colors, alphas, early_stop=threshold)
+    return np.append(rgba, count - 1)
+
+
+def _early_transparency(colors, alphas, threshold):
+    c, a = np.asarray(colors, float), np.asarray(alphas, float)
+    color, opacity, count = np.zeros(3), 0.0, 0
+    for i in range(len(a)):
+        color = color + (1 - opacity) * a[i] * c[i]
+        opacity = opacity + (1 - opacity) * a[i]
+        count += 1
+        if 1 - opacity >= threshold:
+            break
+    return np.append(np.append(color, opacity), count)
+
+
+register(
+    Exercise(
+        id="09.early_termination",
+        function="composite_until",
+        signature="composite_until(colors, alphas, threshold) -> array [R, G, B, A, count]",
+        points=2,
+        summary="front-to-back compositing that stops as soon as the accumulated opacity reaches "
+        "threshold; also return how many samples were composited",
+        reference=_early_reference,
+        public_cases=_early_cases,
+        hidden_cases=_early_hidden,
+        compare=close(rtol=1e-9, atol=1e-9, components="R G B A count"),
+        mistakes=[
+            Mistake(
+                "no early termination",
+                _early_all,
+                "your ray went on to the last sample: stop as soon as the accumulated opacity A reaches "
+                "threshold (break out of the loop)",
+            ),
+            Mistake(
+                "threshold sample left out",
+                _early_drops_last,
+                "composite the sample that makes A reach threshold, THEN stop: it is still visible "
+                "(count includes it)",
+            ),
+            Mistake(
+                "tested the transparency",
+                _early_transparency,
+                "compare the accumulated OPACITY A with threshold; 1 - A is the transparency",
+            ),
+            Mistake(
+                "index instead of count",
+                _early_index,
+                "count is how many samples were composited: the index of the last one plus 1",
+            ),
+        ],
+        generic_hint="composite front to back as before, count the samples, and after each one "
+        "'if A >= threshold: break'",
+    )
+)

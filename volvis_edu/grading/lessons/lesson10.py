@@ -1,0 +1,397 @@
+"""Lesson 10 — transfer functions and shading: classify, light, emphasise boundaries."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from ...rendering import TransferFunction
+from ...rendering.shading import blinn_phong
+from ..compare import close
+from ..exercise import Case, Exercise, Mistake
+from ..registry import register
+
+# The lecture's CT transfer function (air 0, muscle 30-100, blood 130, bone 255), as control points.
+_CT = TransferFunction.ct_example()
+_CT_OPACITY = _CT.opacity_points
+_CT_COLOR = _CT.color_points
+
+# ---------------------------------------------------------------------------------------------
+# 10.apply_transfer_function — classification: value -> (r, g, b, alpha)
+# ---------------------------------------------------------------------------------------------
+
+
+def _apply_reference(values, opacity_points, color_points):
+    return TransferFunction(opacity_points, color_points)(np.asarray(values, dtype=np.float64))
+
+
+def _phantom_values(n: int, seed: int):
+    from datasets_gen import head_phantom
+
+    data = head_phantom(size=24, seed=seed).data.ravel()
+    rng = np.random.default_rng(seed)
+    # Sample values between voxels too: a ray's samples are interpolated, not integers.
+    picks = data[rng.integers(0, data.size, size=n)].astype(float)
+    return picks + rng.uniform(-2, 2, size=n) * (picks > 0)
+
+
+def _apply_cases():
+    ramp_opacity = np.array([[0.0, 0.0], [1.0, 1.0]])
+    grey = np.array([[0.0, 0.0, 0.0, 0.0], [1.0, 1.0, 1.0, 1.0]])
+    return [
+        Case("a ramp from 0 to 1", (np.array([0.0, 0.25, 0.5, 1.0]), ramp_opacity, grey)),
+        Case("values beyond the ends keep the end values", (np.array([-3.0, 0.5, 7.0]), ramp_opacity, grey)),
+        Case(
+            "the lecture's CT function at the tissues' values",
+            (np.array([0.0, 15.0, 30.0, 65.0, 115.0, 130.0, 200.0, 255.0]), _CT_OPACITY, _CT_COLOR),
+        ),
+        Case("the CT function on phantom samples", (_phantom_values(40, 0), _CT_OPACITY, _CT_COLOR)),
+        Case(
+            "opacity and colour with different control values",
+            (
+                np.linspace(-1, 11, 13),
+                np.array([[0.0, 0.1], [4.0, 0.9], [10.0, 0.3]]),
+                np.array([[2.0, 1.0, 0.0, 0.0], [6.0, 0.0, 1.0, 0.0], [8.0, 0.0, 0.0, 1.0]]),
+            ),
+        ),
+    ]
+
+
+def _apply_hidden(rng):
+    cases = []
+    for k in range(3):
+        n_o, n_c = int(rng.integers(2, 6)), int(rng.integers(2, 6))
+        xo = np.sort(rng.choice(np.arange(0, 256), size=n_o, replace=False)).astype(float)
+        xc = np.sort(rng.choice(np.arange(0, 256), size=n_c, replace=False)).astype(float)
+        opacity = np.column_stack([xo, rng.uniform(0, 1, n_o)])
+        color = np.column_stack([xc, rng.uniform(0, 1, (n_c, 3))])
+        cases.append(
+            Case(f"random function {k}", (_phantom_values(30, int(rng.integers(1 << 20))), opacity, color))
+        )
+    return cases
+
+
+def _nearest_point(values, opacity_points, color_points):
+    v = np.asarray(values, float)[:, None]
+    op, cp = np.asarray(opacity_points, float), np.asarray(color_points, float)
+    alpha = op[np.argmin(np.abs(v - op[None, :, 0]), axis=1), 1]
+    rgb = cp[np.argmin(np.abs(v - cp[None, :, 0]), axis=1), 1:]
+    return np.column_stack([rgb, alpha])
+
+
+def _extrapolated(values, opacity_points, color_points):
+    def extend(points, x):
+        points = np.asarray(points, float)
+        out = []
+        for col in range(1, points.shape[1]):
+            y = np.interp(x, points[:, 0], points[:, col])
+            if len(points) >= 2:
+                lo = (points[1, col] - points[0, col]) / (points[1, 0] - points[0, 0])
+                hi = (points[-1, col] - points[-2, col]) / (points[-1, 0] - points[-2, 0])
+                y = np.where(x < points[0, 0], points[0, col] + lo * (x - points[0, 0]), y)
+                y = np.where(x > points[-1, 0], points[-1, col] + hi * (x - points[-1, 0]), y)
+            out.append(y)
+        return np.column_stack(out)
+
+    x = np.asarray(values, float)
+    return np.column_stack([extend(color_points, x), extend(opacity_points, x)])
+
+
+def _premultiplied(values, opacity_points, color_points):
+    rgba = _apply_reference(values, opacity_points, color_points)
+    rgba[:, :3] *= rgba[:, 3:]
+    return rgba
+
+
+def _same_abscissae(values, opacity_points, color_points):
+    """Colour interpolated at the opacity's control values (the two point lists mixed up)."""
+    op, cp = np.asarray(opacity_points, float), np.asarray(color_points, float)
+    x = np.asarray(values, float)
+    alpha = np.interp(x, op[:, 0], op[:, 1])
+    xs = np.linspace(op[0, 0], op[-1, 0], len(cp)) if len(op) > 1 else cp[:, 0]
+    rgb = np.column_stack([np.interp(x, xs, cp[:, c]) for c in (1, 2, 3)])
+    return np.column_stack([rgb, alpha])
+
+
+register(
+    Exercise(
+        id="10.apply_transfer_function",
+        function="apply_transfer_function",
+        signature="apply_transfer_function(values, opacity_points, color_points) -> array (n, 4)",
+        points=3,
+        summary="classify sample values with a piecewise-linear transfer function: opacity_points rows "
+        "(value, alpha), color_points rows (value, r, g, b); return rows (r, g, b, alpha), not premultiplied",
+        reference=_apply_reference,
+        public_cases=_apply_cases,
+        hidden_cases=_apply_hidden,
+        compare=close(rtol=1e-9, atol=1e-9, components="r g b alpha"),
+        mistakes=[
+            Mistake(
+                "nearest control point",
+                _nearest_point,
+                "that is the nearest control point's value (a step function); interpolate linearly "
+                "between the two control points around each value",
+            ),
+            Mistake(
+                "extrapolated beyond the ends",
+                _extrapolated,
+                "beyond the first and last control points keep the end values (clamp), do not continue the "
+                "end segments' slopes",
+            ),
+            Mistake(
+                "colour premultiplied",
+                _premultiplied,
+                "return the colour itself, not multiplied by alpha: premultiplying is the compositing step's job",
+            ),
+            Mistake(
+                "colour on the opacity's values",
+                _same_abscissae,
+                "opacity and colour have their own control values: interpolate the colour at "
+                "color_points[:, 0], the opacity at opacity_points[:, 0]",
+            ),
+        ],
+        generic_hint="np.interp(values, points[:, 0], points[:, column]) interpolates linearly and keeps the end "
+        "values beyond the ends; do it for alpha and for each colour component",
+        forbidden=(),
+    )
+)
+
+# ---------------------------------------------------------------------------------------------
+# 10.shade_sample — Blinn-Phong from the gradient
+# ---------------------------------------------------------------------------------------------
+
+
+def _shade_reference(color, gradient, light, view, ambient, diffuse, specular, shininess):
+    return blinn_phong(color, gradient, light, view, ambient=ambient, diffuse=diffuse, specular=specular,
+                       shininess=shininess)  # fmt: skip
+
+
+def _unit(v):
+    v = np.asarray(v, float)
+    return v / np.linalg.norm(v)
+
+
+def _shade_with(color, n, light, view, ka, kd, ks, shininess, *, half=True, clamp=True, spec_colour=False):
+    l, v = _unit(light), _unit(view)
+    n_dot_l = float(n @ l)
+    if half:
+        h = _unit(l + v)
+        spec = max(float(n @ h), 0.0) ** shininess
+    else:
+        r = 2 * n_dot_l * n - l  # Phong's reflection vector
+        spec = max(float(r @ v), 0.0) ** shininess
+    diffuse_term = kd * (max(n_dot_l, 0.0) if clamp else n_dot_l)
+    c = np.asarray(color, float)
+    return c * (ka + diffuse_term) + ks * spec * (c if spec_colour else 1.0)
+
+
+def _shade_cases():
+    rng = np.random.default_rng(10)
+    # Normals from the phantom's gradient at voxels on the skull (a real boundary).
+    from datasets_gen import head_phantom
+
+    from ...fields import gradient
+
+    head = head_phantom(size=24, seed=0)
+    g = gradient(head)
+    skull = np.argwhere((head.data > 150) & (np.linalg.norm(g, axis=-1) > 1000))
+    i, j, k = skull[len(skull) // 3]
+    common = (0.2, 0.7, 0.4, 12.0)
+    return [
+        Case(
+            "surface facing the eye, headlight",
+            ([1.0, 0.5, 0.2], [0.0, 0.0, 2.0], [0, 0, -1.0], [0, 0, -1.0], *common),
+        ),
+        Case(
+            "light from the side at 60 degrees",
+            ([0.9, 0.9, 0.9], [0.0, 0.0, 1.0], [np.sqrt(3), 0, -1.0], [0, 0, -1.0], *common),
+        ),
+        Case(
+            "surface turned away from the light",
+            ([0.3, 0.8, 0.3], [0.0, 0.0, 1.0], [0.0, 0.2, 1.0], [0, 0, -1.0], *common),
+        ),
+        Case(
+            "a highlight off-centre",
+            ([0.5, 0.5, 1.0], [0.3, -0.2, 1.5], [1.0, 1.0, -2.0], [-1.0, 0.0, -2.0], 0.1, 0.6, 0.8, 30.0),
+        ),
+        Case(
+            "the phantom's skull, random light",
+            ([0.92, 0.9, 0.84], g[i, j, k], rng.normal(size=3), rng.normal(size=3), *common),
+        ),
+    ]
+
+
+def _shade_hidden(rng):
+    cases = []
+    for k in range(5):
+        cases.append(
+            Case(
+                f"random sample {k}",
+                (
+                    rng.uniform(0, 1, 3),
+                    rng.normal(size=3) * rng.uniform(0.1, 50),
+                    rng.normal(size=3),
+                    rng.normal(size=3),
+                    float(rng.uniform(0, 0.4)),
+                    float(rng.uniform(0.3, 1)),
+                    float(rng.uniform(0, 1)),
+                    float(rng.uniform(2, 40)),
+                ),
+            )
+        )
+    return cases
+
+
+def _shade_mistake(**kw):
+    def wrong(color, gradient, light, view, ambient, diffuse, specular, shininess):
+        g = np.asarray(gradient, float)
+        n = -g / np.linalg.norm(g)
+        if kw.get("sign") == "plus":
+            n = -n
+        if kw.get("unnormalised"):
+            n = -g
+        return _shade_with(color, n, light, view, ambient, diffuse, specular, shininess,
+                           half=kw.get("half", True), clamp=kw.get("clamp", True),
+                           spec_colour=kw.get("spec_colour", False))  # fmt: skip
+
+    return wrong
+
+
+register(
+    Exercise(
+        id="10.shade_sample",
+        function="shade_sample",
+        signature="shade_sample(color, gradient, light, view, ambient, diffuse, specular, shininess) -> array (3,)",
+        points=3,
+        summary="Blinn-Phong shading of one sample: normal n = -gradient / |gradient|, unit vectors toward "
+        "the light and the eye, half vector h; color * (ambient + diffuse max(n.l, 0)) + specular max(n.h, 0)^shininess",
+        reference=_shade_reference,
+        public_cases=_shade_cases,
+        hidden_cases=_shade_hidden,
+        compare=close(rtol=1e-9, atol=1e-9, components="r g b"),
+        mistakes=[
+            Mistake(
+                "normal along +gradient",
+                _shade_mistake(sign="plus"),
+                "your normal points the wrong way: the gradient points INTO dense material (toward higher "
+                "values), the surface's outward normal is -gradient / |gradient|",
+            ),
+            Mistake(
+                "gradient not normalised",
+                _shade_mistake(unnormalised=True),
+                "normalise the normal: n = -gradient / |gradient| has length 1, whatever the gradient's size",
+            ),
+            Mistake(
+                "Phong's reflection vector",
+                _shade_mistake(half=False),
+                "this is Phong's r . v highlight; Blinn-Phong uses the half vector h = (l + v) / |l + v| and n . h",
+            ),
+            Mistake(
+                "no clamp on n . l",
+                _shade_mistake(clamp=False),
+                "a surface turned away from the light gets no diffuse light: use max(n . l, 0), not a negative amount",
+            ),
+            Mistake(
+                "coloured highlight",
+                _shade_mistake(spec_colour=True),
+                "the highlight is the light's colour (white): add specular * max(n . h, 0)^shininess to every "
+                "component, not multiplied by the sample's colour",
+            ),
+        ],
+        generic_hint="normalise light and view too; n = -g / |g|; h = (l + v) / |l + v|; "
+        "color * (ambient + diffuse * max(n.l, 0)) + specular * max(n.h, 0) ** shininess",
+    )
+)
+
+# ---------------------------------------------------------------------------------------------
+# 10.gradient_opacity — make homogeneous regions transparent, keep boundaries
+# ---------------------------------------------------------------------------------------------
+
+
+def _gradient_opacity_reference(alphas, gradients, g_low, g_high):
+    tf = TransferFunction([(0.0, 1.0)], gradient_opacity=[(g_low, 0.0), (g_high, 1.0)])
+    magnitude = np.linalg.norm(np.asarray(gradients, dtype=np.float64), axis=-1)
+    return np.asarray(alphas, dtype=np.float64) * tf.gradient_factor(magnitude)
+
+
+def _phantom_gradients(n: int, seed: int):
+    from datasets_gen import head_phantom
+
+    from ...fields import gradient
+
+    head = head_phantom(size=24, seed=seed)
+    g = gradient(head).reshape(-1, 3)
+    rng = np.random.default_rng(seed)
+    picks = rng.integers(0, len(g), size=n)
+    alphas = TransferFunction.ct_example().opacity(head.data.ravel()[picks])
+    return alphas, g[picks]
+
+
+def _gradient_cases():
+    g = np.array([[0.0, 0, 0], [3.0, 4.0, 0], [0, 0, 10.0], [1.0, 1.0, 1.0], [0, -30.0, 40.0]])
+    return [
+        Case("gradients of length 0, 5, 10, sqrt 3 and 50", (np.full(5, 0.8), g, 2.0, 20.0)),
+        Case("all below the low end", (np.array([0.5, 1.0]), np.array([[0.1, 0, 0], [0, 0.2, 0]]), 1.0, 2.0)),
+        Case(
+            "all above the high end",
+            (np.array([0.3, 0.6]), np.array([[50.0, 0, 0], [0, -80.0, 0]]), 1.0, 2.0),
+        ),
+        Case("phantom samples (CT opacities)", (*_phantom_gradients(30, 0), 300.0, 3000.0)),
+    ]
+
+
+def _gradient_hidden(rng):
+    cases = []
+    for k in range(3):
+        lo = float(rng.uniform(0, 500))
+        cases.append(
+            Case(
+                f"phantom samples {k}",
+                (*_phantom_gradients(25, int(rng.integers(1 << 20))), lo, lo + float(rng.uniform(100, 3000))),
+            )
+        )
+    return cases
+
+
+register(
+    Exercise(
+        id="10.gradient_opacity",
+        function="gradient_opacity",
+        signature="gradient_opacity(alphas, gradients, g_low, g_high) -> array (n,)",
+        points=2,
+        summary="scale each opacity by a factor of the gradient magnitude |g| that is 0 up to g_low, rises "
+        "linearly to 1 at g_high and stays 1 beyond",
+        reference=_gradient_opacity_reference,
+        public_cases=_gradient_cases,
+        hidden_cases=_gradient_hidden,
+        compare=close(rtol=1e-9, atol=1e-12),
+        mistakes=[
+            Mistake(
+                "squared magnitude",
+                lambda a, g, lo, hi: (
+                    np.asarray(a) * np.clip((np.sum(np.asarray(g) ** 2, axis=1) - lo) / (hi - lo), 0, 1)
+                ),
+                "the magnitude is the length sqrt(gx^2 + gy^2 + gz^2), not its square",
+            ),
+            Mistake(
+                "no clamp",
+                lambda a, g, lo, hi: np.asarray(a) * (np.linalg.norm(g, axis=1) - lo) / (hi - lo),
+                "the factor stays between 0 and 1: clip (|g| - g_low) / (g_high - g_low) to [0, 1]",
+            ),
+            Mistake(
+                "factor replaces the opacity",
+                lambda a, g, lo, hi: np.clip((np.linalg.norm(g, axis=1) - lo) / (hi - lo), 0, 1) * 1.0,
+                "multiply the sample's opacity by the factor: a transparent sample must stay transparent "
+                "even on a strong boundary",
+            ),
+            Mistake(
+                "sum of components",
+                lambda a, g, lo, hi: (
+                    np.asarray(a) * np.clip((np.abs(np.asarray(g)).sum(axis=1) - lo) / (hi - lo), 0, 1)
+                ),
+                "the magnitude is the Euclidean length sqrt(gx^2 + gy^2 + gz^2), not |gx| + |gy| + |gz|",
+            ),
+        ],
+        generic_hint="m = np.linalg.norm(gradients, axis=1); factor = np.clip((m - g_low) / (g_high - g_low), 0, 1); "
+        "return alphas * factor",
+    )
+)

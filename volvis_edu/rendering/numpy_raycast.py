@@ -1,0 +1,167 @@
+"""The ray caster in vectorised NumPy: the readable peer of the Numba kernel.
+
+Same model and same inputs as :mod:`~volvis_edu.rendering._raycast_kernels` (rays in index
+coordinates, clipped, tables with corrected opacity), but instead of following one ray to the
+end it advances **all rays one step at a time**: gather the eight corners of every active ray's
+cell, blend, classify, shade, composite, and drop the rays that left the volume or became
+opaque. It is what :func:`~volvis_edu.rendering.render` runs with ``engine="numpy"``; the
+tests check that both engines give the same image, the benchmarks how much faster the kernel is.
+It does not skip empty space (the kernel's skipping does not change the image).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from .shading import blinn_phong
+
+__all__ = ["index_rays", "march_composite", "march_mip", "trilinear_numpy"]
+
+
+def index_rays(camera, size, rv):
+    """Every pixel's ray, clipped to the box: index-space origins and directions, world
+    directions, ``t_near`` and ``t_far`` (flattened, row-major), as the kernels make them."""
+    from .camera import clip_rays
+
+    origins, directions = camera.rays(size)
+    origins = origins.reshape(-1, 3)
+    directions = directions.reshape(-1, 3)
+    bounds = rv.bounds
+    t_near, t_far = clip_rays(origins, directions, bounds[:, 0], bounds[:, 1])
+    return (origins - rv.origin) / rv.spacing, directions / rv.spacing, directions, t_near, t_far
+
+
+def _cells(data_shape, points):
+    """Cell indices and local coordinates of points given in index coordinates (inside the grid)."""
+    limit = np.asarray(data_shape) - 1.0
+    points = np.clip(points, 0.0, limit)
+    cell = np.minimum(points.astype(np.intp), np.asarray(data_shape) - 2)
+    return cell, points - cell
+
+
+def trilinear_numpy(data, cell, weights):
+    """Trilinear values at many points at once: the 8 corners gathered by fancy indexing."""
+    i, j, k = cell[:, 0], cell[:, 1], cell[:, 2]
+    u, v, w = weights[:, 0], weights[:, 1], weights[:, 2]
+    c00 = data[i, j, k] * (1.0 - u) + data[i + 1, j, k] * u
+    c10 = data[i, j + 1, k] * (1.0 - u) + data[i + 1, j + 1, k] * u
+    c01 = data[i, j, k + 1] * (1.0 - u) + data[i + 1, j, k + 1] * u
+    c11 = data[i, j + 1, k + 1] * (1.0 - u) + data[i + 1, j + 1, k + 1] * u
+    c0 = c00 * (1.0 - v) + c10 * v
+    c1 = c01 * (1.0 - v) + c11 * v
+    return c0 * (1.0 - w) + c1 * w
+
+
+def _table_lookup(table, value, lo, scale):
+    """Linear interpolation in a lookup table (the kernel's ``table_position`` then a blend)."""
+    n = len(table)
+    position = np.clip((value - lo) * scale, 0.0, n - 1.0)
+    index = np.minimum(position.astype(np.intp), n - 2)
+    frac = position - index
+    if table.ndim == 2:
+        frac = frac[:, None]
+    return table[index] * (1.0 - frac) + table[index + 1] * frac
+
+
+def _slabs(t_near, t_far, step):
+    """Per ray: full slabs, the thickness of the last thinner one, and the number of samples."""
+    length = np.maximum(t_far - t_near, 0.0)
+    n_full = np.floor(length / step).astype(np.int64)
+    rest = length - n_full * step
+    partial = rest > 1e-9 * step
+    rest = np.where(partial, rest, 0.0)
+    return n_full, rest, n_full + partial
+
+
+def _sample_t(s, t_near, step, n_full, rest):
+    """Sample s of each ray: the middle of its slab (the last slab may be thinner)."""
+    return np.where(s < n_full, t_near + (s + 0.5) * step, t_near + n_full * step + 0.5 * rest)
+
+
+def march_composite(
+    data,
+    grad,
+    origins,
+    directions,
+    world_directions,
+    t_near,
+    t_far,
+    step,
+    *,
+    color_table,
+    alpha_table,
+    table_lo,
+    table_scale,
+    gradient_table,
+    gradient_lo,
+    gradient_scale,
+    use_gradient_opacity,
+    shaded,
+    light,
+    headlight,
+    lighting,
+    early_stop,
+):
+    """Front-to-back compositing of every ray, all rays advancing together.
+
+    Returns ``(rgba, counts)``: premultiplied (n, 4) colours and opacities, and the number of
+    samples each ray interpolated.
+    """
+    n_rays = len(origins)
+    rgba = np.zeros((n_rays, 4))
+    transparency = np.ones(n_rays)
+    counts = np.zeros(n_rays, dtype=np.int64)
+    n_full, rest, n_steps = _slabs(t_near, t_far, step)
+    ambient, diffuse, specular, shininess = lighting
+    active = np.flatnonzero(n_steps > 0)
+    s = 0
+    while active.size:
+        # Sample s of every active ray.
+        t = _sample_t(s, t_near[active], step, n_full[active], rest[active])
+        cell, weights = _cells(data.shape, origins[active] + t[:, None] * directions[active])
+        value = trilinear_numpy(data, cell, weights)
+        counts[active] += 1
+        alpha = _table_lookup(alpha_table, value, table_lo, table_scale)
+        color = _table_lookup(color_table, value, table_lo, table_scale)
+        if shaded or use_gradient_opacity:
+            g = np.stack([trilinear_numpy(grad[..., c], cell, weights) for c in range(3)], axis=-1)
+            if use_gradient_opacity:
+                alpha = alpha * _table_lookup(
+                    gradient_table, np.linalg.norm(g, axis=1), gradient_lo, gradient_scale
+                )
+            if shaded:
+                view = -world_directions[active]
+                color = blinn_phong(
+                    color, g, view if headlight else light, view,
+                    ambient=ambient, diffuse=diffuse, specular=specular, shininess=shininess,
+                )  # fmt: skip
+        # The last slab of a ray may be thinner than a step: its opacity is corrected for that.
+        last = s == n_full[active]
+        alpha = np.where(last, 1.0 - (1.0 - alpha) ** (rest[active] / step), alpha)
+        # Front to back: this slab's light, dimmed by everything in front of it.
+        weight = transparency[active] * alpha
+        rgba[active, :3] += weight[:, None] * color
+        transparency[active] *= 1.0 - alpha
+        finished = (1.0 - transparency[active] >= early_stop) | (s + 1 >= n_steps[active])
+        active = active[~finished]
+        s += 1
+    rgba[:, 3] = 1.0 - transparency
+    return rgba, counts
+
+
+def march_mip(data, origins, directions, t_near, t_far, step):
+    """Maximum intensity projection of every ray: ``(maximum, counts)``, -inf where a ray misses."""
+    n_rays = len(origins)
+    best = np.full(n_rays, -np.inf)
+    counts = np.zeros(n_rays, dtype=np.int64)
+    n_full, rest, n_steps = _slabs(t_near, t_far, step)
+    active = np.flatnonzero(n_steps > 0)
+    s = 0
+    while active.size:
+        t = _sample_t(s, t_near[active], step, n_full[active], rest[active])
+        cell, weights = _cells(data.shape, origins[active] + t[:, None] * directions[active])
+        best[active] = np.maximum(best[active], trilinear_numpy(data, cell, weights))
+        counts[active] += 1
+        active = active[s + 1 < n_steps[active]]
+        s += 1
+    return best, counts

@@ -1,0 +1,96 @@
+"""Shading a volume sample as if it were a bit of surface (Blinn-Phong).
+
+Unshaded emission-absorption images look like glowing fog: nothing tells the eye which way a
+boundary faces. Shading borrows the surface normal from the field: the gradient is perpendicular
+to the level surfaces, and for data that is *dense inside* (CT: bone is brighter than air) it
+points inward, so the outward normal is ``n = -grad f / |grad f|``. Then, with ``l`` the unit
+vector toward the light, ``v`` toward the eye and ``h = (l + v) / |l + v|`` halfway between::
+
+    colour' = colour * (ambient + diffuse * max(n . l, 0)) + specular * max(n . h, 0) ** shininess
+
+(Lambert's law for the diffuse part, Blinn's half-vector for the highlight, which is white).
+Where the gradient vanishes there is no normal; such samples are lit as if they faced the light,
+without a highlight, so homogeneous regions keep their classified colour.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from .._validate import as_finite_scalar
+
+__all__ = ["blinn_phong", "lighting"]
+
+
+def lighting(ambient=0.25, diffuse=0.75, specular=0.3, shininess=16.0) -> tuple[float, float, float, float]:
+    """Validated lighting coefficients ``(ambient, diffuse, specular, shininess)``, all >= 0."""
+    values = []
+    for name, value in (
+        ("ambient", ambient),
+        ("diffuse", diffuse),
+        ("specular", specular),
+        ("shininess", shininess),
+    ):
+        v = as_finite_scalar(value, name)
+        if v < 0:
+            raise ValueError(f"{name} must be >= 0, got {v}")
+        values.append(v)
+    return tuple(values)
+
+
+def _unit(vectors, name: str) -> np.ndarray:
+    v = np.asarray(vectors, dtype=np.float64)
+    if v.shape[-1:] != (3,):
+        raise ValueError(f"{name} must have shape (..., 3), got {v.shape}")
+    norm = np.linalg.norm(v, axis=-1, keepdims=True)
+    if (norm == 0).any() or not np.isfinite(v).all():
+        raise ValueError(f"{name} must be finite, non-zero vectors")
+    return v / norm
+
+
+def blinn_phong(colors, gradients, light, view, *, ambient=0.25, diffuse=0.75, specular=0.3, shininess=16.0):
+    """Shade colours with the Blinn-Phong model, the normal being ``-gradient / |gradient|``.
+
+    Parameters
+    ----------
+    colors : array_like, shape (..., 3)
+        Classified colours (not premultiplied).
+    gradients : array_like, shape (..., 3)
+        The field's gradient at the samples (world units).
+    light, view : array_like, shape (3,) or (..., 3)
+        Directions from the sample toward the light and toward the eye (any length > 0).
+    ambient, diffuse, specular, shininess : float, optional
+        Lighting coefficients, >= 0.
+
+    Returns
+    -------
+    ndarray, shape (..., 3)
+        The shaded colours (not clipped to [0, 1]).
+
+    Examples
+    --------
+    A sample on a surface that faces the viewer (the field grows away from it), light from the eye:
+
+    >>> blinn_phong([1.0, 0.5, 0.0], [0, 0, 2.0], light=[0, 0, -1], view=[0, 0, -1]).tolist()
+    [1.3, 0.8, 0.3]
+    """
+    ka, kd, ks, shininess = lighting(ambient, diffuse, specular, shininess)
+    c = np.asarray(colors, dtype=np.float64)
+    g = np.asarray(gradients, dtype=np.float64)
+    if c.shape[-1:] != (3,) or g.shape[-1:] != (3,):
+        raise ValueError(f"colors and gradients must have shape (..., 3), got {c.shape} and {g.shape}")
+    l = _unit(light, "light")
+    v = _unit(view, "view")
+    halfway = l + v
+    h_norm = np.linalg.norm(halfway, axis=-1, keepdims=True)
+    # Light exactly behind the sample as seen from the eye: no half vector, no highlight.
+    halfway = np.divide(halfway, h_norm, out=np.zeros_like(halfway), where=h_norm > 0)
+    g_norm = np.linalg.norm(g, axis=-1, keepdims=True)
+    has_normal = g_norm > 0
+    normal = np.divide(-g, g_norm, out=np.zeros_like(g), where=has_normal)
+    n_dot_l = np.where(has_normal, np.sum(normal * l, axis=-1, keepdims=True), 1.0)
+    n_dot_h = np.sum(normal * halfway, axis=-1, keepdims=True)
+    diffuse_term = ka + kd * np.maximum(n_dot_l, 0.0)
+    lit_side = has_normal & (n_dot_h > 0)
+    specular_term = np.where(lit_side, ks * np.where(lit_side, n_dot_h, 1.0) ** shininess, 0.0)
+    return c * diffuse_term + specular_term

@@ -1,0 +1,289 @@
+"""Transfer functions: the classification step of direct volume rendering.
+
+A 1D transfer function maps a scalar value ``s`` to a colour and an opacity,
+``R -> RGBA, s -> (r, g, b, alpha)``. Here both are **piecewise linear** between control points,
+the form VTK uses (``vtkPiecewiseFunction`` for the opacity, ``vtkColorTransferFunction`` for the
+colour), so the same function can be handed to VTK and to our ray caster and the two pictures
+compared. An optional third piecewise-linear function of the gradient magnitude ``|grad f|``
+scales the opacity (VTK's *gradient opacity*): it keeps the boundaries between tissues and makes
+their homogeneous insides transparent.
+
+The renderers do not evaluate the control points at every sample: they read a **lookup table**,
+the function sampled at ``table_size`` equally spaced values over :attr:`TransferFunction.range`,
+and interpolate linearly between its entries (:meth:`TransferFunction.lookup`).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from .._validate import as_finite_scalar, as_positive_int
+
+__all__ = ["TransferFunction"]
+
+
+def _control_points(points, name: str, width: int, *, unit_interval: bool) -> np.ndarray:
+    """Control points as a float64 (k, width) array: column 0 the abscissa, the rest in [0, 1]."""
+    try:
+        arr = np.asarray(points, dtype=np.float64)
+    except (TypeError, ValueError) as exc:
+        raise TypeError(f"{name} must be a sequence of rows of {width} numbers (value, ...)") from exc
+    if arr.ndim != 2 or arr.shape[1] != width:
+        raise ValueError(f"{name} must have shape (k, {width}), one control point per row, got {arr.shape}")
+    if len(arr) == 0:
+        raise ValueError(f"{name} needs at least one control point")
+    if not np.isfinite(arr).all():
+        raise ValueError(f"{name} contains non-finite numbers (NaN or inf)")
+    if (np.diff(arr[:, 0]) <= 0).any():
+        raise ValueError(f"{name}: the control points' values (first column) must be strictly increasing")
+    if unit_interval and ((arr[:, 1:] < 0).any() or (arr[:, 1:] > 1).any()):
+        raise ValueError(f"{name}: opacities and colour components must lie in [0, 1]")
+    return arr
+
+
+def _piecewise_linear(points: np.ndarray, x) -> np.ndarray:
+    """Evaluate columns 1.. of ``points`` at ``x``, linear in between, constant beyond the ends."""
+    x = np.asarray(x, dtype=np.float64)
+    cols = [np.interp(x, points[:, 0], points[:, c]) for c in range(1, points.shape[1])]
+    return np.stack(cols, axis=-1)
+
+
+class TransferFunction:
+    """A piecewise-linear transfer function: scalar value -> (r, g, b, alpha).
+
+    Parameters
+    ----------
+    opacity : array_like, shape (k, 2)
+        Control points ``(value, alpha)``, values strictly increasing, alpha in [0, 1]. The alpha
+        is the opacity of a slab of thickness ``unit_distance`` (see :func:`render`): the
+        renderer corrects it for its step size.
+    color : array_like, shape (m, 4) or (3,), optional
+        Control points ``(value, r, g, b)`` with components in [0, 1], or one colour for every
+        value. Default white.
+    gradient_opacity : array_like, shape (p, 2), optional
+        Control points ``(|grad f|, factor)``, factor in [0, 1]: the opacity is multiplied by
+        this function of the gradient magnitude (in value units per world unit). Default none.
+    range : (float, float), optional
+        The values the lookup table spans. Default: from the smallest to the largest control
+        value of ``opacity`` and ``color``. Outside the control points every function keeps its
+        end value (VTK's clamping).
+    table_size : int, optional
+        Entries of the lookup table, >= 2. Default 1024.
+
+    Examples
+    --------
+    >>> tf = TransferFunction([(0, 0.0), (100, 0.5)], [(0, 1, 0, 0), (100, 0, 0, 1)])
+    >>> tf([50.0]).round(3).tolist()
+    [[0.5, 0.0, 0.5, 0.25]]
+    >>> tf.range, tf.table().shape
+    ((0.0, 100.0), (1024, 4))
+    """
+
+    def __init__(self, opacity, color=None, *, gradient_opacity=None, range=None, table_size: int = 1024):
+        self.opacity_points = _control_points(opacity, "opacity", 2, unit_interval=True)
+        if color is None:
+            color = (1.0, 1.0, 1.0)
+        if np.ndim(color) == 1:
+            rgb = np.asarray(color, dtype=np.float64)
+            if rgb.shape != (3,):
+                raise ValueError(
+                    f"color must be one (r, g, b) colour or rows (value, r, g, b), got shape {rgb.shape}"
+                )
+            color = [(self.opacity_points[0, 0], *rgb)]
+        self.color_points = _control_points(color, "color", 4, unit_interval=True)
+        self.gradient_points = (
+            None
+            if gradient_opacity is None
+            else _control_points(gradient_opacity, "gradient_opacity", 2, unit_interval=True)
+        )
+        if range is None:
+            values = np.concatenate([self.opacity_points[:, 0], self.color_points[:, 0]])
+            lo, hi = float(values.min()), float(values.max())
+        else:
+            if isinstance(range, str | bytes) or np.ndim(range) != 1 or len(range) != 2:
+                raise TypeError("range must be a pair of numbers (low, high)")
+            lo, hi = as_finite_scalar(range[0], "range[0]"), as_finite_scalar(range[1], "range[1]")
+        if hi <= lo:
+            # A single control point: any table works, give it a unit width.
+            if range is not None:
+                raise ValueError(f"range must have low < high, got ({lo}, {hi})")
+            hi = lo + 1.0
+        self.range = (lo, hi)
+        self.table_size = as_positive_int(table_size, "table_size", minimum=2)
+
+    # -- evaluation --------------------------------------------------------------------------
+
+    def opacity(self, values) -> np.ndarray:
+        """Alpha at ``values`` (exact piecewise-linear evaluation), same shape as ``values``."""
+        return _piecewise_linear(self.opacity_points, values)[..., 0]
+
+    def color(self, values) -> np.ndarray:
+        """(r, g, b) at ``values``, shape ``values.shape + (3,)``."""
+        return _piecewise_linear(self.color_points, values)
+
+    def gradient_factor(self, magnitudes) -> np.ndarray:
+        """The opacity factor at gradient magnitudes ``magnitudes`` (1 without gradient opacity)."""
+        magnitudes = np.asarray(magnitudes, dtype=np.float64)
+        if self.gradient_points is None:
+            return np.ones_like(magnitudes)
+        return _piecewise_linear(self.gradient_points, magnitudes)[..., 0]
+
+    def __call__(self, values) -> np.ndarray:
+        """(r, g, b, alpha) at ``values``, shape ``values.shape + (4,)``; colour not premultiplied."""
+        return np.concatenate([self.color(values), self.opacity(values)[..., None]], axis=-1)
+
+    # -- lookup tables (what the renderers read) ---------------------------------------------
+
+    def table_values(self) -> np.ndarray:
+        """The values at which :meth:`table` samples the function (``table_size`` of them)."""
+        lo, hi = self.range
+        return np.linspace(lo, hi, self.table_size)
+
+    def table(self) -> np.ndarray:
+        """The lookup table: RGBA at :meth:`table_values`, shape (table_size, 4), float64."""
+        return self(self.table_values())
+
+    def gradient_table(self) -> tuple[float, float, np.ndarray] | None:
+        """``(low, high, factors)``: the gradient opacity sampled like :meth:`table` (or None)."""
+        if self.gradient_points is None:
+            return None
+        lo, hi = float(self.gradient_points[0, 0]), float(self.gradient_points[-1, 0])
+        if hi <= lo:
+            hi = lo + 1.0
+        g = np.linspace(lo, hi, self.table_size)
+        return lo, hi, self.gradient_factor(g)
+
+    def lookup(self, values, table: np.ndarray | None = None) -> np.ndarray:
+        """Classify ``values`` through a lookup table, interpolating linearly between its entries.
+
+        This is what the ray casters do at every sample; ``table`` defaults to :meth:`table`
+        (the renderers pass it with the opacity already corrected for their step size).
+        Values outside :attr:`range` get the end entries.
+        """
+        table = self.table() if table is None else np.asarray(table, dtype=np.float64)
+        lo, hi = self.range
+        position = (np.asarray(values, dtype=np.float64) - lo) * ((len(table) - 1) / (hi - lo))
+        position = np.clip(position, 0.0, len(table) - 1)
+        index = np.minimum(position.astype(np.intp), len(table) - 2)
+        frac = (position - index)[..., None]
+        return table[index] * (1.0 - frac) + table[index + 1] * frac
+
+    # -- conversions -------------------------------------------------------------------------
+
+    def to_vtk(self):
+        """The same function as VTK objects: ``(vtkPiecewiseFunction, vtkColorTransferFunction)``.
+
+        Control points are copied exactly; both clamp beyond their ends, and the colour is
+        interpolated in RGB (VTK's default would be in another colour space). VTK is imported
+        here only, so the rest of the library never needs it.
+        """
+        from vtkmodules.vtkCommonDataModel import vtkPiecewiseFunction
+        from vtkmodules.vtkRenderingCore import vtkColorTransferFunction
+
+        opacity = vtkPiecewiseFunction()
+        for value, alpha in self.opacity_points:
+            opacity.AddPoint(float(value), float(alpha))
+        opacity.SetClamping(True)
+        color = vtkColorTransferFunction()
+        color.SetColorSpaceToRGB()
+        for value, r, g, b in self.color_points:
+            color.AddRGBPoint(float(value), float(r), float(g), float(b))
+        color.SetClamping(True)
+        return opacity, color
+
+    def to_pyvista(
+        self,
+        *,
+        unit_distance: float = 1.0,
+        shade: bool = False,
+        ambient: float = 0.25,
+        diffuse: float = 0.75,
+        specular: float = 0.3,
+        shininess: float = 16.0,
+    ):
+        """A ``pyvista.plotting.volume_property.VolumeProperty`` holding this function.
+
+        Give it to a volume added with ``plotter.add_volume``: ``actor.prop = tf.to_pyvista(...)``.
+        It has the opacity and colour functions of :meth:`to_vtk`, the gradient opacity if
+        there is one, trilinear interpolation, the opacity unit distance and the lighting
+        coefficients that :func:`~volvis_edu.rendering.render` takes.
+
+        Examples
+        --------
+        >>> prop = TransferFunction([(0, 0.0), (1, 1.0)]).to_pyvista(unit_distance=0.5)
+        >>> round(prop.GetScalarOpacityUnitDistance(), 3), prop.GetScalarOpacity().GetSize()
+        (0.5, 2)
+        """
+        from pyvista.plotting.volume_property import VolumeProperty
+        from vtkmodules.vtkCommonDataModel import vtkPiecewiseFunction
+
+        for name, value in (("ambient", ambient), ("diffuse", diffuse), ("specular", specular)):
+            if as_finite_scalar(value, name) < 0:
+                raise ValueError(f"{name} must be >= 0, got {value}")
+        if as_finite_scalar(unit_distance, "unit_distance") <= 0:
+            raise ValueError(f"unit_distance must be > 0, got {unit_distance}")
+        opacity, color = self.to_vtk()
+        prop = VolumeProperty()
+        prop.SetScalarOpacity(opacity)
+        prop.SetColor(color)
+        if self.gradient_points is not None:
+            gradient = vtkPiecewiseFunction()
+            for g, factor in self.gradient_points:
+                gradient.AddPoint(float(g), float(factor))
+            gradient.SetClamping(True)
+            prop.SetGradientOpacity(gradient)
+        prop.SetInterpolationTypeToLinear()
+        prop.SetScalarOpacityUnitDistance(float(unit_distance))
+        prop.SetShade(bool(shade))
+        prop.SetAmbient(float(ambient))
+        prop.SetDiffuse(float(diffuse))
+        prop.SetSpecular(float(specular))
+        prop.SetSpecularPower(as_finite_scalar(shininess, "shininess"))
+        return prop
+
+    # -- presets -----------------------------------------------------------------------------
+
+    @classmethod
+    def ct_example(cls, **kwargs) -> TransferFunction:
+        """The worked CT transfer function of the lecture: air, muscle, blood, bone.
+
+        Air (0) is transparent, muscle (30 to 100) pink with alpha 0.2, blood (130) red with
+        alpha 0.5, bone (255) grey-white and opaque, linear in between. The values are on the
+        0..255 scale of :func:`datasets_gen.head_phantom`. Keyword arguments go to the
+        constructor (``gradient_opacity=...``).
+
+        Examples
+        --------
+        >>> tf = TransferFunction.ct_example()
+        >>> tf.opacity([0, 65, 130, 255]).tolist()
+        [0.0, 0.2, 0.5, 1.0]
+        """
+        opacity = [(0, 0.0), (30, 0.2), (100, 0.2), (130, 0.5), (255, 1.0)]
+        pink, red, bone = (0.95, 0.62, 0.6), (0.85, 0.08, 0.06), (0.92, 0.9, 0.84)
+        color = [(0, 0.0, 0.0, 0.0), (30, *pink), (100, *pink), (130, *red), (255, *bone)]
+        return cls(opacity, color, **kwargs)
+
+    def __repr__(self) -> str:
+        grad = (
+            "" if self.gradient_points is None else f", {len(self.gradient_points)} gradient-opacity points"
+        )
+        return (
+            f"TransferFunction({len(self.opacity_points)} opacity points, {len(self.color_points)} colour points"
+            f"{grad}, range={self.range})"
+        )
+
+    def __eq__(self, other) -> bool:
+        if not isinstance(other, TransferFunction):
+            return NotImplemented
+        same_grad = (self.gradient_points is None) == (other.gradient_points is None) and (
+            self.gradient_points is None or np.array_equal(self.gradient_points, other.gradient_points)
+        )
+        return (
+            np.array_equal(self.opacity_points, other.opacity_points)
+            and np.array_equal(self.color_points, other.color_points)
+            and same_grad
+            and self.range == other.range
+            and self.table_size == other.table_size
+        )
+
+    __hash__ = None
