@@ -7,6 +7,7 @@ from pathlib import Path
 import nbformat
 import pytest
 from nbclient import NotebookClient
+from nbclient.exceptions import CellTimeoutError
 
 from volvis_edu._paths import lessons_dir, solutions_dir
 from volvis_edu.grading.release import release
@@ -16,20 +17,29 @@ LESSONS = sorted(lessons_dir().glob("*.ipynb"))
 
 
 def execute(path: Path, tmp_path: Path, *, strict: bool):
-    nb = nbformat.read(path, as_version=4)
     env_before = dict(os.environ)
     os.environ["VOLVIS_EDU_PV_BACKEND"] = "static"
     os.environ.pop("MPLBACKEND", None)  # the kernel's inline backend must draw the figures
     if strict:
         os.environ["VOLVIS_EDU_CHECK_STRICT"] = "1"
     try:
-        NotebookClient(
-            nb, timeout=600, kernel_name="python3", resources={"metadata": {"path": str(tmp_path)}}
-        ).execute()
+        # A cell here takes seconds. Rarely the kernel's reply to a cell with ipywidgets never
+        # arrives (nbclient issue 312: kernel idle, client waiting): time out early and run the
+        # notebook once more in a fresh kernel rather than fail the build on a lost message.
+        for attempt in (1, 2):
+            nb = nbformat.read(path, as_version=4)
+            client = NotebookClient(
+                nb, timeout=240, kernel_name="python3", resources={"metadata": {"path": str(tmp_path)}}
+            )
+            try:
+                client.execute()
+                return nb
+            except CellTimeoutError:
+                if attempt == 2:
+                    raise
     finally:
         os.environ.clear()
         os.environ.update(env_before)
-    return nb
 
 
 def outputs_text(nb) -> str:
