@@ -8,7 +8,7 @@ computes normals, so compare it with our default (``normals=True``) and VTK's de
 
 Two measurements need a fresh process and are run as a script::
 
-    python -m benchmarks.cases_cubes memory [--size 256]   # peak RSS per contender, smooth noise
+    python -m benchmarks.cases_cubes memory [--size 256]   # peak memory (VmHWM) per contender, smooth noise
     python -m benchmarks.cases_cubes first-call            # import + first call, warm Numba cache
 """
 
@@ -18,6 +18,8 @@ import argparse
 import json
 import subprocess
 import sys
+
+import numpy as np
 
 import datasets_gen
 from benchmarks.runner import case
@@ -92,30 +94,36 @@ for _name in VOLUMES:
 # -- fresh-process measurements ------------------------------------------------------------
 
 _CHILD = r"""
-import json, resource, sys, time
-name, size = sys.argv[1], int(sys.argv[2])
+import json, sys
+name, path = sys.argv[1], sys.argv[2]
+
+def high_water_mb():
+    # VmHWM: this process's peak resident memory (ru_maxrss would include the parent's at fork)
+    for line in open("/proc/self/status"):
+        if line.startswith("VmHWM:"):
+            return int(line.split()[1]) / 1024
+
 import numpy as np
-import datasets_gen
-vol = datasets_gen.smooth_noise(size=size, seed=0)
-base = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss
+from volvis_edu import Volume
+n_side = np.load(path, mmap_mode="r").shape[0]
 if name.startswith("volvis_edu"):
     from volvis_edu import marching_cubes
-    marching_cubes(datasets_gen.smooth_noise(size=8, seed=0), 0.0)  # load the compiled kernels
-    base = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss
-    out = marching_cubes(vol, 0.0, normals=name.endswith("normals"))
-    n = out.n_faces
+    marching_cubes(np.random.default_rng(0).normal(size=(8, 8, 8)).astype(np.float32), 0.0)  # load the kernels
+elif name.startswith("VTK"):
+    import pyvista  # noqa: F401  (its import is not the contour's memory)
+else:
+    from skimage.measure import marching_cubes as sk
+vol = Volume(np.load(path), origin=-1.0, spacing=2.0 / (n_side - 1))  # the data set, as every contender gets it
+base = high_water_mb()
+if name.startswith("volvis_edu"):
+    n = marching_cubes(vol, 0.0, normals=not name.endswith("no normals")).n_faces
 elif name.startswith("skimage"):
-    from skimage.measure import marching_cubes
-    out = marching_cubes(vol.data, 0.0, spacing=tuple(vol.spacing))
-    n = len(out[1])
+    n = len(sk(vol.data, 0.0, spacing=tuple(vol.spacing))[1])
 else:
     from volvis_edu.viz import to_pyvista
     grid = to_pyvista(vol, name="f")
-    base = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss
-    out = grid.contour([0.0], scalars="f", method="flying_edges", compute_normals=name.endswith("normals"))
-    n = out.n_cells
-peak = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss
-print(json.dumps({"peak_mb": peak / 1024, "before_mb": base / 1024, "triangles": int(n)}))
+    n = grid.contour([0.0], scalars="f", method="flying_edges", compute_normals=name.endswith("normals")).n_cells
+print(json.dumps({"peak_mb": high_water_mb(), "before_mb": base, "triangles": int(n)}))
 """
 
 MEMORY_CONTENDERS = (
@@ -128,14 +136,26 @@ MEMORY_CONTENDERS = (
 
 
 def memory(size: int) -> list[dict]:
-    """Peak resident memory of each contender on smooth noise, one fresh process each."""
+    """Peak resident memory of each contender on smooth noise, one fresh process each.
+
+    The volume is made here and handed over as a ``.npy`` file, so that making it (an FFT in
+    float64) does not set the children's peak.
+    """
+    import tempfile
+    from pathlib import Path
+
+    folder = Path(tempfile.mkdtemp(prefix="volvis-bench-"))
+    path = folder / "noise.npy"
+    np.save(path, datasets_gen.smooth_noise(size=size, seed=0).data)
     rows = []
     for name in MEMORY_CONTENDERS:
-        res = subprocess.run([sys.executable, "-c", _CHILD, name, str(size)], capture_output=True, text=True)
+        res = subprocess.run([sys.executable, "-c", _CHILD, name, str(path)], capture_output=True, text=True)
         if res.returncode:
             rows.append({"contender": name, "error": res.stderr.strip().splitlines()[-1:]})
             continue
         rows.append({"contender": name, **json.loads(res.stdout)})
+    path.unlink()
+    folder.rmdir()
     return rows
 
 
@@ -143,6 +163,8 @@ _FIRST = r"""
 import time
 t0 = time.perf_counter()
 from volvis_edu import marching_cubes
+import numpy as np
+
 import datasets_gen
 vol = datasets_gen.sphere(size=32)
 t1 = time.perf_counter()
@@ -173,8 +195,8 @@ def main(argv=None) -> int:
                 print(f"  {row['contender']:<34} failed: {row['error']}")
             else:
                 print(
-                    f"  {row['contender']:<34} peak {row['peak_mb']:7.0f} MB "
-                    f"(before the call {row['before_mb']:5.0f} MB), {row['triangles']:,} triangles"
+                    f"  {row['contender']:<34} peak {row['peak_mb']:7.0f} MB (with the data loaded and the "
+                    f"library imported: {row['before_mb']:5.0f} MB), {row['triangles']:,} triangles"
                 )
     else:
         print(first_call())

@@ -336,6 +336,20 @@ def test_normals_are_the_interpolated_gradient():
     np.testing.assert_allclose(mesh.normals, expected, atol=1e-4)
 
 
+def test_normals_from_cropped_slabs_are_the_same(monkeypatch):
+    # A small surface in a large volume: the gradient is computed slab by slab, only around the
+    # vertices (with a margin of one sample); the result must not depend on it.
+    vol = dg.sphere(size=(40, 36, 44), radius=0.35)
+    vol = Volume(vol.data + 0.1 * np.sin(5 * vol.grid()[0]), origin=vol.origin, spacing=vol.spacing)
+    monkeypatch.setattr(X, "_SLAB_SAMPLES", 36 * 44 * 3)  # slabs of three planes
+    mesh = marching_cubes(vol, 0.0)
+    grad = gradient(vol)
+    g = np.stack(
+        [trilinear(vol.with_data(grad[..., a]), mesh.vertices.astype(float)) for a in range(3)], axis=-1
+    )
+    np.testing.assert_allclose(mesh.normals, g / np.linalg.norm(g, axis=1, keepdims=True), atol=1e-4)
+
+
 def test_normals_of_a_sphere_point_outward_and_along_the_radius():
     mesh = marching_cubes(dg.sphere(size=40, radius=0.6), 0.0)
     radial = mesh.vertices / np.linalg.norm(mesh.vertices, axis=1, keepdims=True)

@@ -233,3 +233,21 @@ def test_check_result_as_dict_and_text():
     d = r.as_dict()
     assert d["closed"] and d["euler_characteristic"] == 2 and d["genus"] == 0
     assert "closed" in str(r) and "chi = 2" in str(r)
+
+
+def test_point_triangle_distance_against_dense_sampling():
+    # NumPy reference: the nearest of many points spread over the triangle (barycentric grid)
+    from volvis_edu.mesh import _point_triangle_distance
+
+    rng = np.random.default_rng(5)
+    u, v = np.meshgrid(np.linspace(0, 1, 301), np.linspace(0, 1, 301))
+    keep = u + v <= 1
+    u, v = u[keep], v[keep]
+    for _ in range(20):
+        a, b, c = rng.normal(size=(3, 3))
+        p = rng.normal(size=3) * 2
+        samples = a + u[:, None] * (b - a) + v[:, None] * (c - a)
+        reference = np.linalg.norm(samples - p, axis=1).min()
+        got = _point_triangle_distance(p, a, b, c)
+        assert got <= reference + 1e-12  # the exact distance is never above a sampled one
+        assert reference - got < 0.02 * max(np.linalg.norm(b - a), np.linalg.norm(c - a))

@@ -358,3 +358,15 @@ def normalize_kernel(normals):
             normals[n, 0] /= length
             normals[n, 1] /= length
             normals[n, 2] /= length
+
+
+@njit(cache=True, parallel=True)
+def index_coords_kernel(verts, origin, spacing, first_plane, upper, out):
+    """Fractional grid indices of world points, relative to plane ``first_plane``, clamped to the
+    grid (float32 rounding may put a vertex a hair outside it)."""
+    for n in prange(verts.shape[0]):
+        for a in range(3):
+            x = (verts[n, a] - origin[a]) / spacing[a]
+            if a == 0:
+                x -= first_plane
+            out[n, a] = min(max(x, 0.0), upper[a])

@@ -64,7 +64,7 @@ METHODS = ("decider", "consistent", "classic")
 
 # Samples of the gradient computed at once for the normals: the field's gradient is never held
 # in full (3 numbers per sample would be 3x the volume; a few slabs of it are enough).
-_SLAB_SAMPLES = 1 << 23
+_SLAB_SAMPLES = 1 << 21
 # Below this many samples the kernels run on one thread: starting a parallel region costs more
 # than the work (milliseconds when the machine is busy, e.g. with the OpenMP threading layer).
 _PARALLEL_FROM = 1 << 18
@@ -177,28 +177,36 @@ def _extract(vol: Volume, iso: float, tables):
 def _gradient_normals(vol: Volume, pieces) -> list[np.ndarray]:
     """Vertex normals: the central-difference gradient, trilinearly interpolated at each vertex.
 
-    The gradient is :func:`volvis_edu.gradient` of a few x-planes at a time (one plane more on
-    each side, so the planes used get true central differences); the interpolation is the
-    library's trilinear kernel on each of its three components.
+    The gradient is :func:`volvis_edu.gradient` of a slab of x-planes at a time, cut down to the
+    box around that slab's vertices, with one sample more on every side so that the samples used
+    get true central differences (one-sided ones only on the volume's own border); the
+    interpolation is the library's trilinear kernel on each of its three components.
     """
     data = vol.data
     nx, ny, nz = data.shape
     out = [np.zeros((len(v), 3), dtype=np.float32) for v, _ in pieces]
     step = max(1, _SLAB_SAMPLES // (ny * nz))
+    whole = np.array([nx - 1, ny - 1, nz - 1], dtype=np.float64)
     for a in range(0, nx, step):
         b = min(a + step, nx)
         spans = [(vf[a], vf[b]) for _, vf in pieces]
         if all(s == e for s, e in spans):
             continue
         lo, hi = max(a - 1, 0), min(b + 2, nx)
-        grad = gradient(Volume(data[lo:hi], spacing=vol.spacing))
-        upper = np.array([hi - lo - 1, ny - 1, nz - 1], dtype=np.float64)
-        for (verts, _), normals, (s, e) in zip(pieces, out, spans, strict=True):
+        coords = []
+        for (verts, _), (s, e) in zip(pieces, spans, strict=True):
+            idx = np.empty((e - s, 3))
+            _k.index_coords_kernel(verts[s:e], vol.origin, vol.spacing, float(lo), whole - [lo, 0, 0], idx)
+            coords.append(idx)
+        used = np.concatenate([c for c in coords if len(c)])
+        j0, k0 = (max(int(used[:, ax].min()) - 1, 0) for ax in (1, 2))
+        j1, k1 = (min(int(np.ceil(used[:, ax].max())) + 2, n) for ax, n in ((1, ny), (2, nz)))
+        grad = gradient(Volume(data[lo:hi, j0:j1, k0:k1], spacing=vol.spacing))
+        for idx, normals, (s, e) in zip(coords, out, spans, strict=True):
             if s == e:
                 continue
-            idx = (verts[s:e].astype(np.float64) - vol.origin) / vol.spacing
-            idx[:, 0] -= lo
-            np.clip(idx, 0.0, upper, out=idx)  # float32 rounding may step just outside the grid
+            idx[:, 1] -= j0
+            idx[:, 2] -= k0
             component = np.empty(e - s)
             for axis in range(3):
                 _fields_kernels.trilinear_kernel(grad[..., axis], idx, 0.0, component)

@@ -71,34 +71,48 @@ def _index_hidden(rng):
     return cases
 
 
-register(Exercise(
-    id="04.cube_index",
-    function="cube_index",
-    signature="cube_index(corners, iso) -> int",
-    points=2,
-    summary="the configuration 0..255 of a cell: bit n set when corner n (numbered as in the "
-            "lesson's figure) has a value >= iso; corners[a, b, c] is the value at (x, y, z) = (a, b, c)",
-    reference=T.cube_index,
-    public_cases=_index_cases,
-    hidden_cases=_index_hidden,
-    compare=exact(),
-    mistakes=[
-        Mistake("binary corner order", _index_with(_BINARY),
+register(
+    Exercise(
+        id="04.cube_index",
+        function="cube_index",
+        signature="cube_index(corners, iso) -> int",
+        points=2,
+        summary="the configuration 0..255 of a cell: bit n set when corner n (numbered as in the "
+        "lesson's figure) has a value >= iso; corners[a, b, c] is the value at (x, y, z) = (a, b, c)",
+        reference=T.cube_index,
+        public_cases=_index_cases,
+        hidden_cases=_index_hidden,
+        compare=exact(),
+        mistakes=[
+            Mistake(
+                "binary corner order",
+                _index_with(_BINARY),
                 "the corner bits are in the wrong order: you numbered the corners a + 2b + 4c, but the "
                 "lesson's (Lorensen & Cline's) numbering goes round the bottom face: v0 (0,0,0), v1 (1,0,0), "
-                "v2 (1,1,0), v3 (0,1,0), then v4..v7 the same at z = 1"),
-        Mistake("array order", _index_with(_C_ORDER),
+                "v2 (1,1,0), v3 (0,1,0), then v4..v7 the same at z = 1",
+            ),
+            Mistake(
+                "array order",
+                _index_with(_C_ORDER),
                 "the corner bits are in the wrong order: corners.ravel() lists (0,0,0), (0,0,1), (0,1,0), ...; "
-                "use the lesson's numbering v0 (0,0,0), v1 (1,0,0), v2 (1,1,0), v3 (0,1,0), v4 (0,0,1), ..."),
-        Mistake("strict comparison", _index_with(_LC, strict=True),
+                "use the lesson's numbering v0 (0,0,0), v1 (1,0,0), v2 (1,1,0), v3 (0,1,0), v4 (0,0,1), ...",
+            ),
+            Mistake(
+                "strict comparison",
+                _index_with(_LC, strict=True),
                 "a corner whose value equals the iso-value must count as above (>=), not below: otherwise "
-                "two neighbouring cells can classify the same sample differently"),
-        Mistake("bits of the corners below", _index_with(_LC, below=True),
+                "two neighbouring cells can classify the same sample differently",
+            ),
+            Mistake(
+                "bits of the corners below",
+                _index_with(_LC, below=True),
                 "you set the bits of the corners BELOW the iso-value; set bit n when corner n is >= iso "
-                "(your answer is the complement, 255 - index)"),
-    ],
-    generic_hint="loop over the 8 corners in the lesson's order; corner n contributes 2**n when its value is >= iso",
-))
+                "(your answer is the complement, 255 - index)",
+            ),
+        ],
+        generic_hint="loop over the 8 corners in the lesson's order; corner n contributes 2**n when its value is >= iso",
+    )
+)
 
 # ---------------------------------------------------------------------------------------------
 # 04.edge_vertex — where the surface crosses an edge
@@ -110,8 +124,14 @@ def _edge_cases():
     return [
         Case("unit x-edge, values 0 and 10, iso 2.5", (np.zeros(3), x, 0.0, 10.0, 2.5)),
         Case("the same edge, values 10 and 0", (np.zeros(3), x, 10.0, 0.0, 2.5)),
-        Case("an edge along z in world coordinates", (np.array([2.0, -1.0, 0.5]), np.array([2.0, -1.0, 1.25]), -3.0, 1.0, 0.0)),
-        Case("negative values, iso -0.7", (np.array([0.0, 4.0, 0.0]), np.array([0.0, 4.5, 0.0]), -1.0, -0.2, -0.7)),
+        Case(
+            "an edge along z in world coordinates",
+            (np.array([2.0, -1.0, 0.5]), np.array([2.0, -1.0, 1.25]), -3.0, 1.0, 0.0),
+        ),
+        Case(
+            "negative values, iso -0.7",
+            (np.array([0.0, 4.0, 0.0]), np.array([0.0, 4.5, 0.0]), -1.0, -0.2, -0.7),
+        ),
         Case("iso close to one end", (np.zeros(3), np.array([0.0, 2.0, 0.0]), 5.0, 1.0, 4.9)),
     ]
 
@@ -135,32 +155,49 @@ def _snap(p0, p1, v0, v1, iso):
     return np.asarray(p0 if abs(v0 - iso) < abs(v1 - iso) else p1, dtype=float)
 
 
-register(Exercise(
-    id="04.edge_vertex",
-    function="edge_vertex",
-    signature="edge_vertex(p0, p1, v0, v1, iso) -> array of shape (3,)",
-    points=2,
-    summary="the point of the edge from p0 (value v0) to p1 (value v1) where the linear interpolant equals iso",
-    reference=edge_vertex,
-    public_cases=_edge_cases,
-    hidden_cases=_edge_hidden,
-    compare=close(rtol=0.0, atol=1e-5),
-    mistakes=[
-        Mistake("midpoint", lambda p0, p1, v0, v1, iso: (np.asarray(p0, float) + np.asarray(p1, float)) / 2,
+register(
+    Exercise(
+        id="04.edge_vertex",
+        function="edge_vertex",
+        signature="edge_vertex(p0, p1, v0, v1, iso) -> array of shape (3,)",
+        points=2,
+        summary="the point of the edge from p0 (value v0) to p1 (value v1) where the linear interpolant equals iso",
+        reference=edge_vertex,
+        public_cases=_edge_cases,
+        hidden_cases=_edge_hidden,
+        compare=close(rtol=0.0, atol=1e-5),
+        mistakes=[
+            Mistake(
+                "midpoint",
+                lambda p0, p1, v0, v1, iso: (np.asarray(p0, float) + np.asarray(p1, float)) / 2,
                 "your vertex is at the midpoint of the edge; it should move toward the corner whose value is "
-                "closer to the iso-value: p0 + t (p1 - p0) with t = (iso - v0) / (v1 - v0)"),
-        Mistake("t from the other end",
-                lambda p0, p1, v0, v1, iso: np.asarray(p1, float) + (iso - v0) / (v1 - v0) * (np.asarray(p0, float) - np.asarray(p1, float)),
-                "t = (iso - v0) / (v1 - v0) is measured from p0 (t = 0 at p0, 1 at p1), but you stepped from p1"),
-        Mistake("no subtraction",
-                lambda p0, p1, v0, v1, iso: np.asarray(p0, float) + iso / v1 * (np.asarray(p1, float) - np.asarray(p0, float)),
+                "closer to the iso-value: p0 + t (p1 - p0) with t = (iso - v0) / (v1 - v0)",
+            ),
+            Mistake(
+                "t from the other end",
+                lambda p0, p1, v0, v1, iso: (
+                    np.asarray(p1, float)
+                    + (iso - v0) / (v1 - v0) * (np.asarray(p0, float) - np.asarray(p1, float))
+                ),
+                "t = (iso - v0) / (v1 - v0) is measured from p0 (t = 0 at p0, 1 at p1), but you stepped from p1",
+            ),
+            Mistake(
+                "no subtraction",
+                lambda p0, p1, v0, v1, iso: (
+                    np.asarray(p0, float) + iso / v1 * (np.asarray(p1, float) - np.asarray(p0, float))
+                ),
                 "the fraction is (iso - v0) / (v1 - v0), seed 003's x = i + (v - D(i)) / (D(i+1) - D(i)): "
-                "subtract v0 above and below the line"),
-        Mistake("nearest corner", _snap,
-                "that is the corner nearer in value; the vertex lies between the corners, by linear interpolation"),
-    ],
-    generic_hint="t = (iso - v0) / (v1 - v0) lies in [0, 1]; the vertex is p0 + t * (p1 - p0)",
-))
+                "subtract v0 above and below the line",
+            ),
+            Mistake(
+                "nearest corner",
+                _snap,
+                "that is the corner nearer in value; the vertex lies between the corners, by linear interpolation",
+            ),
+        ],
+        generic_hint="t = (iso - v0) / (v1 - v0) lies in [0, 1]; the vertex is p0 + t * (p1 - p0)",
+    )
+)
 
 # ---------------------------------------------------------------------------------------------
 # 04.table_entry — one configuration's triangles by walking around the faces
@@ -197,20 +234,30 @@ def same_surface_in_cell() -> Comparator:
             return Verdict(False, "edge numbers run from 0 to 11")
         used, needed = {e for t in got for e in t}, {e for t in want for e in t}
         if used - needed:
-            return Verdict(False, f"your triangles use edges {sorted(used - needed)}, which the surface does not cross")
+            return Verdict(
+                False, f"your triangles use edges {sorted(used - needed)}, which the surface does not cross"
+            )
         if needed - used:
-            return Verdict(False, f"edges {sorted(needed - used)} are crossed by the surface but in none of your triangles")
+            return Verdict(
+                False,
+                f"edges {sorted(needed - used)} are crossed by the surface but in none of your triangles",
+            )
         bg, directed = _directed_boundary(got)
         bw, _ = _directed_boundary(want)
         if len(set(directed)) < len(directed):
-            return Verdict(False, "two of your triangles run along the same edge in the same direction: "
-                                  "their windings disagree")
+            return Verdict(
+                False,
+                "two of your triangles run along the same edge in the same direction: "
+                "their windings disagree",
+            )
         if bg == bw and len(got) == len(want):
             return Verdict(True)
         if bg == {(b, a) for a, b in bw}:
             return Verdict(False, "your polygons are right but wound the other way round")
         if len(got) != len(want):
-            return Verdict(False, f"{len(got)} triangles, expected {len(want)} (a polygon with n edges gives n - 2)")
+            return Verdict(
+                False, f"{len(got)} triangles, expected {len(want)} (a polygon with n edges gives n - 2)"
+            )
         return Verdict(False, "your triangles join the intersected edges into different polygons")
 
     return compare
@@ -227,7 +274,9 @@ def _first_polygon_only(config):
 
 def _one_triangle_short(config):
     polys = T.walk_faces(int(config))
-    return [t for p in polys for t in [(p[0], p[i], p[i + 1]) for i in range(1, len(p) - 1)][:-1] or [tuple(p)]]
+    return [
+        t for p in polys for t in [(p[0], p[i], p[i + 1]) for i in range(1, len(p) - 1)][:-1] or [tuple(p)]
+    ]
 
 
 def _joined_ambiguous(config):
@@ -276,42 +325,58 @@ def _cube_picture(case, answer, expected):
             poly = Poly3DCollection([mid[list(t)] for t in good], alpha=0.6, facecolor="C0", edgecolor="k")
             ax.add_collection3d(poly)
         ax.set_title(f"{title}: {len(tris)} triangle(s)")
-        ax.set_xlabel("x"); ax.set_ylabel("y"); ax.set_zlabel("z")
+        ax.set_xlabel("x")
+        ax.set_ylabel("y")
+        ax.set_zlabel("z")
         ax.set_box_aspect((1, 1, 1))
     fig.suptitle(f"configuration {config} (red: above)")
     return fig
 
 
-register(Exercise(
-    id="04.table_entry",
-    function="table_entry",
-    signature="table_entry(config) -> list of (e0, e1, e2) edge-number triples",
-    points=3,
-    summary="the triangles of one configuration, built by walking around the cube's faces (seed 000's "
-            "algorithm): polygons through the intersected edges, cut into triangles, normals toward the above corners",
-    reference=_table_reference,
-    public_cases=_table_cases,
-    hidden_cases=_table_hidden,
-    compare=same_surface_in_cell(),
-    mistakes=[
-        Mistake("reversed winding", _reversed_entry,
+register(
+    Exercise(
+        id="04.table_entry",
+        function="table_entry",
+        signature="table_entry(config) -> list of (e0, e1, e2) edge-number triples",
+        points=3,
+        summary="the triangles of one configuration, built by walking around the cube's faces (seed 000's "
+        "algorithm): polygons through the intersected edges, cut into triangles, normals toward the above corners",
+        reference=_table_reference,
+        public_cases=_table_cases,
+        hidden_cases=_table_hidden,
+        compare=same_surface_in_cell(),
+        mistakes=[
+            Mistake(
+                "reversed winding",
+                _reversed_entry,
                 "your polygons run the wrong way round: walk to the face on the RIGHT of each edge (going from "
                 "its below corner to its above corner, seen from outside) and turn clockwise; the normals "
-                "(right-hand rule) must point toward the above corners"),
-        Mistake("first polygon only", _first_polygon_only,
+                "(right-hand rule) must point toward the above corners",
+            ),
+            Mistake(
+                "first polygon only",
+                _first_polygon_only,
                 "a polygon (and its triangles) is missing: after closing one loop, start again at an unused "
-                "intersected edge until every intersected edge has been used"),
-        Mistake("fan one triangle short", _one_triangle_short,
+                "intersected edge until every intersected edge has been used",
+            ),
+            Mistake(
+                "fan one triangle short",
+                _one_triangle_short,
                 "a triangle is missing: a polygon with n edges needs n - 2 triangles (a fan from its first "
-                "vertex: (p0, p1, p2), (p0, p2, p3), ..., (p0, p[n-2], p[n-1]))"),
-        Mistake("joined on ambiguous faces", _joined_ambiguous,
+                "vertex: (p0, p1, p2), (p0, p2, p3), ..., (p0, p[n-2], p[n-1]))",
+            ),
+            Mistake(
+                "joined on ambiguous faces",
+                _joined_ambiguous,
                 "on an ambiguous face take the FIRST intersected edge clockwise: that cuts off the above "
-                "corner between them (the fixed rule of the table); you joined the above corners instead"),
-    ],
-    generic_hint="list the intersected edges; from an unused one, repeatedly go to the face on its right and "
-                 "take the next intersected edge clockwise, until you are back; then fan each polygon",
-    picture=_cube_picture,
-))
+                "corner between them (the fixed rule of the table); you joined the above corners instead",
+            ),
+        ],
+        generic_hint="list the intersected edges; from an unused one, repeatedly go to the face on its right and "
+        "take the next intersected edge clockwise, until you are back; then fan each polygon",
+        picture=_cube_picture,
+    )
+)
 
 # ---------------------------------------------------------------------------------------------
 # 04.small_marching_cubes — the whole march on a small volume
@@ -342,8 +407,11 @@ def same_mesh(*, area_rtol: float = 0.01, distance: float = 0.02) -> Comparator:
     def compare(answer, expected) -> Verdict:
         mine = _as_mesh(answer)
         if mine is None:
-            return Verdict(False, "return (vertices, faces): an (n, 3) array of points and an (m, 3) array "
-                                  "of vertex numbers that exist")
+            return Verdict(
+                False,
+                "return (vertices, faces): an (n, 3) array of points and an (m, 3) array "
+                "of vertex numbers that exist",
+            )
         ref = _as_mesh(expected)
         if ref is None:  # a mistake's output used for diagnosis may be broken itself
             return Verdict(False, "the expected mesh is not valid")
@@ -353,18 +421,31 @@ def same_mesh(*, area_rtol: float = 0.01, distance: float = 0.02) -> Comparator:
         rm, rr = mine.check(), ref.check()
         if mine.n_vertices > 1.5 * ref.n_vertices:
             unique = len(np.unique(np.round(mine.vertices, 5), axis=0))
-            return Verdict(False, f"{mine.n_vertices} vertices, but only {unique} different points (expected "
-                                  f"{ref.n_vertices}): vertices are not shared between triangles")
+            return Verdict(
+                False,
+                f"{mine.n_vertices} vertices, but only {unique} different points (expected "
+                f"{ref.n_vertices}): vertices are not shared between triangles",
+            )
         d = hausdorff_distance(mine, ref)
         if d > distance:
-            return Verdict(False, f"your surface is up to {d:.3g} away from the reference (allowed {distance})")
+            return Verdict(
+                False, f"your surface is up to {d:.3g} away from the reference (allowed {distance})"
+            )
         if rm.boundary_edges != rr.boundary_edges:
-            return Verdict(False, f"{rm.boundary_edges} boundary edges where the reference has {rr.boundary_edges} "
-                                  f"(those on the volume's border): holes, or triangles that do not share edges")
+            return Verdict(
+                False,
+                f"{rm.boundary_edges} boundary edges where the reference has {rr.boundary_edges} "
+                f"(those on the volume's border): holes, or triangles that do not share edges",
+            )
         if rm.orientation_conflicts:
-            return Verdict(False, f"{rm.orientation_conflicts} edges where neighbouring triangles disagree on which side is up")
+            return Verdict(
+                False,
+                f"{rm.orientation_conflicts} edges where neighbouring triangles disagree on which side is up",
+            )
         if np.sign(rm.volume) != np.sign(rr.volume) and abs(rr.volume) > 1e-9:
-            return Verdict(False, "your triangles are wound the other way: normals must point toward higher values")
+            return Verdict(
+                False, "your triangles are wound the other way: normals must point toward higher values"
+            )
         if abs(rm.area - rr.area) > area_rtol * rr.area:
             return Verdict(False, f"area {rm.area:.4g}, expected {rr.area:.4g}")
         return Verdict(True)
@@ -381,14 +462,14 @@ def _plain_march(data, iso, table, *, midpoint=False, shared=True, order=_LC, re
     for i in range(nx - 1 - cells_short):
         for j in range(ny - 1):
             for k in range(nz - 1):
-                c = data[i:i + 2, j:j + 2, k:k + 2]
+                c = data[i : i + 2, j : j + 2, k : k + 2]
                 config = _index_with(order)(c, iso)
                 row = table[config]
                 for t in range(0, len(row) - 1, 3):
                     if row[t] < 0:
                         break
                     tri = []
-                    for e in row[t:t + 3]:
+                    for e in row[t : t + 3]:
                         a, b = T.EDGES[e]
                         pa, pb = np.array([i, j, k]) + T.CORNERS[a], np.array([i, j, k]) + T.CORNERS[b]
                         key = (tuple(pa), tuple(pb))
@@ -425,9 +506,11 @@ def _mc_hidden(rng):
 
     table = T.TRIANGLE_TABLE.astype(np.int64)
     cases = []
-    for k in range(3):
+    for _ in range(3):
         shape = tuple(int(n) for n in rng.integers(6, 10, size=3))
-        data = np.asarray(dg.smooth_noise(size=shape, seed=int(rng.integers(1 << 30)), sigma=1.5).data, np.float64)
+        data = np.asarray(
+            dg.smooth_noise(size=shape, seed=int(rng.integers(1 << 30)), sigma=1.5).data, np.float64
+        )
         cases.append(Case(f"smooth noise {shape}", (data, float(rng.uniform(-0.5, 0.5)), table)))
     return cases
 
@@ -443,42 +526,69 @@ def _mesh_picture(case, answer, expected):
     for n, (mesh, title) in enumerate(((mine, "yours"), (ref, "reference"))):
         ax = fig.add_subplot(1, 2, n + 1, projection="3d")
         v = mesh.vertices
-        ax.plot_trisurf(v[:, 0], v[:, 1], v[:, 2], triangles=mesh.faces, color="C0" if n else "C1",
-                        edgecolor="k", linewidth=0.2, alpha=0.9)
+        ax.plot_trisurf(
+            v[:, 0],
+            v[:, 1],
+            v[:, 2],
+            triangles=mesh.faces,
+            color="C0" if n else "C1",
+            edgecolor="k",
+            linewidth=0.2,
+            alpha=0.9,
+        )
         ax.set_title(f"{title}: {mesh.n_faces} triangles, {mesh.n_vertices} vertices")
-        ax.set_xlabel("i"); ax.set_ylabel("j"); ax.set_zlabel("k")
+        ax.set_xlabel("i")
+        ax.set_ylabel("j")
+        ax.set_zlabel("k")
         ax.set_box_aspect(np.ptp(ref.vertices, axis=0) + 1e-9)
     fig.suptitle(case.name)
     return fig
 
 
-register(Exercise(
-    id="04.small_marching_cubes",
-    function="small_marching_cubes",
-    signature="small_marching_cubes(data, iso, table) -> (vertices (n, 3), faces (m, 3))",
-    points=5,
-    summary="marching cubes on a small volume with the given 256 x 16 table: vertices in index "
-            "coordinates by linear interpolation, one shared vertex per intersected edge",
-    reference=_mc_reference,
-    public_cases=_mc_cases,
-    hidden_cases=_mc_hidden,
-    compare=same_mesh(),
-    timeout=20.0,
-    mistakes=[
-        Mistake("midpoint vertices", lambda d, iso, t: _plain_march(d, iso, t, midpoint=True),
-                "your vertices sit at the midpoints of the edges; interpolate: p0 + (iso - v0) / (v1 - v0) (p1 - p0)"),
-        Mistake("one vertex per triangle corner", lambda d, iso, t: _plain_march(d, iso, t, shared=False),
+register(
+    Exercise(
+        id="04.small_marching_cubes",
+        function="small_marching_cubes",
+        signature="small_marching_cubes(data, iso, table) -> (vertices (n, 3), faces (m, 3))",
+        points=5,
+        summary="marching cubes on a small volume with the given 256 x 16 table: vertices in index "
+        "coordinates by linear interpolation, one shared vertex per intersected edge",
+        reference=_mc_reference,
+        public_cases=_mc_cases,
+        hidden_cases=_mc_hidden,
+        compare=same_mesh(),
+        timeout=20.0,
+        mistakes=[
+            Mistake(
+                "midpoint vertices",
+                lambda d, iso, t: _plain_march(d, iso, t, midpoint=True),
+                "your vertices sit at the midpoints of the edges; interpolate: p0 + (iso - v0) / (v1 - v0) (p1 - p0)",
+            ),
+            Mistake(
+                "one vertex per triangle corner",
+                lambda d, iso, t: _plain_march(d, iso, t, shared=False),
                 "every intersected edge must get ONE vertex shared by all triangles that use it (a dictionary "
-                "from the edge's two samples to the vertex number); new vertices per cell leave the mesh in pieces"),
-        Mistake("corner bits in the wrong order", lambda d, iso, t: _plain_march(d, iso, t, order=_BINARY),
+                "from the edge's two samples to the vertex number); new vertices per cell leave the mesh in pieces",
+            ),
+            Mistake(
+                "corner bits in the wrong order",
+                lambda d, iso, t: _plain_march(d, iso, t, order=_BINARY),
                 "the cube index uses the corners in the wrong order (a + 2b + 4c); number them as in the figure: "
-                "v0 (0,0,0), v1 (1,0,0), v2 (1,1,0), v3 (0,1,0), then the same at z = 1"),
-        Mistake("reversed triangles", lambda d, iso, t: _plain_march(d, iso, t, reverse=True),
-                "your triangles are wound the other way round: keep the table's order (e0, e1, e2)"),
-        Mistake("last layer of cells missing", lambda d, iso, t: _plain_march(d, iso, t, cells_short=1),
-                "the cells run from 0 to n - 2 along each axis (n samples make n - 1 cells): you skipped a layer"),
-    ],
-    generic_hint="for every cell: cube index, table row, and for each edge of each triangle the interpolated "
-                 "vertex, looked up in a dictionary keyed by the edge so that neighbouring cells share it",
-    picture=_mesh_picture,
-))
+                "v0 (0,0,0), v1 (1,0,0), v2 (1,1,0), v3 (0,1,0), then the same at z = 1",
+            ),
+            Mistake(
+                "reversed triangles",
+                lambda d, iso, t: _plain_march(d, iso, t, reverse=True),
+                "your triangles are wound the other way round: keep the table's order (e0, e1, e2)",
+            ),
+            Mistake(
+                "last layer of cells missing",
+                lambda d, iso, t: _plain_march(d, iso, t, cells_short=1),
+                "the cells run from 0 to n - 2 along each axis (n samples make n - 1 cells): you skipped a layer",
+            ),
+        ],
+        generic_hint="for every cell: cube index, table row, and for each edge of each triangle the interpolated "
+        "vertex, looked up in a dictionary keyed by the edge so that neighbouring cells share it",
+        picture=_mesh_picture,
+    )
+)

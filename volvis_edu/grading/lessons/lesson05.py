@@ -63,34 +63,47 @@ def _decider_hidden(rng):
     return cases
 
 
-register(Exercise(
-    id="05.asymptotic_decider",
-    function="asymptotic_decider",
-    signature="asymptotic_decider(f00, f10, f01, f11, iso) -> (saddle_value, joined)",
-    points=3,
-    summary="for an ambiguous face with corner values f00, f10, f01, f11: the bilinear interpolant's saddle "
-            "value, and True when the two above corners are connected across the face (saddle value >= iso)",
-    reference=_decider_reference,
-    public_cases=_decider_cases,
-    hidden_cases=_decider_hidden,
-    compare=close(rtol=1e-9, atol=1e-9, components="saddle joined"),
-    mistakes=[
-        Mistake("iso ignored", _decide_by(_saddle, lambda v, f, iso: v >= 0),
-                "compare the saddle value with the iso-value, not with 0"),
-        Mistake("wrong side", _decide_by(_saddle, lambda v, f, iso: v < iso),
+register(
+    Exercise(
+        id="05.asymptotic_decider",
+        function="asymptotic_decider",
+        signature="asymptotic_decider(f00, f10, f01, f11, iso) -> (saddle_value, joined)",
+        points=3,
+        summary="for an ambiguous face with corner values f00, f10, f01, f11: the bilinear interpolant's saddle "
+        "value, and True when the two above corners are connected across the face (saddle value >= iso)",
+        reference=_decider_reference,
+        public_cases=_decider_cases,
+        hidden_cases=_decider_hidden,
+        compare=close(rtol=1e-9, atol=1e-9, components="saddle joined"),
+        mistakes=[
+            Mistake(
+                "iso ignored",
+                _decide_by(_saddle, lambda v, f, iso: v >= 0),
+                "compare the saddle value with the iso-value, not with 0",
+            ),
+            Mistake(
+                "wrong side",
+                _decide_by(_saddle, lambda v, f, iso: v < iso),
                 "your saddle value is right, but you compared it with the wrong side: the above corners are "
                 "joined when the saddle value is ABOVE the iso-value (f* >= iso), the saddle then belongs "
-                "to the above region"),
-        Mistake("face centre", _decide_by(lambda a, b, c, d: (a + b + c + d) / 4, lambda v, f, iso: v >= iso),
+                "to the above region",
+            ),
+            Mistake(
+                "face centre",
+                _decide_by(lambda a, b, c, d: (a + b + c + d) / 4, lambda v, f, iso: v >= iso),
                 "the mean of the four corners is the value at the face's centre, not at the saddle; use "
-                "f* = (f00 f11 - f10 f01) / (f00 + f11 - f10 - f01)"),
-        Mistake("plus in the numerator",
+                "f* = (f00 f11 - f10 f01) / (f00 + f11 - f10 - f01)",
+            ),
+            Mistake(
+                "plus in the numerator",
                 _decide_by(lambda a, b, c, d: (a * d + b * c) / (a + d - b - c), lambda v, f, iso: v >= iso),
-                "the saddle value is (f00 f11 - f10 f01) / (f00 + f11 - f10 - f01): a minus in the numerator"),
-    ],
-    generic_hint="the saddle of f(s, t) = f00 (1-s)(1-t) + f10 s(1-t) + f01 (1-s)t + f11 st is where both "
-                 "partial derivatives vanish; its value f* decides: joined when f* >= iso",
-))
+                "the saddle value is (f00 f11 - f10 f01) / (f00 + f11 - f10 - f01): a minus in the numerator",
+            ),
+        ],
+        generic_hint="the saddle of f(s, t) = f00 (1-s)(1-t) + f10 s(1-t) + f01 (1-s)t + f11 st is where both "
+        "partial derivatives vanish; its value f* decides: joined when f* >= iso",
+    )
+)
 
 # ---------------------------------------------------------------------------------------------
 # 05.count_holes — how many holes has a mesh?
@@ -131,8 +144,9 @@ def _grid_faces(n=6, m=5):
 
 
 def _holes_cases():
-    from ...cubes import marching_cubes
     import datasets_gen as dg
+
+    from ...cubes import marching_cubes
 
     cube = _closed_cube()
     sheet = _grid_faces()
@@ -149,8 +163,9 @@ def _holes_cases():
 
 
 def _holes_hidden(rng):
-    from ...cubes import marching_cubes
     import datasets_gen as dg
+
+    from ...cubes import marching_cubes
 
     cases = []
     for k in range(3):
@@ -160,25 +175,33 @@ def _holes_hidden(rng):
     return cases
 
 
-register(Exercise(
-    id="05.count_holes",
-    function="count_holes",
-    signature="count_holes(faces) -> int",
-    points=3,
-    summary="the number of holes of a triangle mesh: loops formed by its boundary edges (edges of exactly one triangle)",
-    reference=_holes_reference,
-    public_cases=_holes_cases,
-    hidden_cases=_holes_hidden,
-    compare=exact(),
-    timeout=10.0,
-    mistakes=[
-        Mistake("boundary edges counted", _boundary_edge_count,
+register(
+    Exercise(
+        id="05.count_holes",
+        function="count_holes",
+        signature="count_holes(faces) -> int",
+        points=3,
+        summary="the number of holes of a triangle mesh: loops formed by its boundary edges (edges of exactly one triangle)",
+        reference=_holes_reference,
+        public_cases=_holes_cases,
+        hidden_cases=_holes_hidden,
+        compare=exact(),
+        timeout=10.0,
+        mistakes=[
+            Mistake(
+                "boundary edges counted",
+                _boundary_edge_count,
                 "that is the number of boundary edges; a hole is a whole LOOP of them: group the boundary "
-                "edges into connected loops (they share vertices) and count the loops"),
-        Mistake("directed edges", _directed_loops,
+                "edges into connected loops (they share vertices) and count the loops",
+            ),
+            Mistake(
+                "directed edges",
+                _directed_loops,
                 "an edge (a, b) of one triangle and (b, a) of its neighbour are the same edge: sort each pair "
-                "(min, max) before counting how many triangles use it"),
-    ],
-    generic_hint="count how many triangles use each (sorted) edge; edges used once are boundary edges; "
-                 "connected groups of boundary edges (through shared vertices) are the holes",
-))
+                "(min, max) before counting how many triangles use it",
+            ),
+        ],
+        generic_hint="count how many triangles use each (sorted) edge; edges used once are boundary edges; "
+        "connected groups of boundary edges (through shared vertices) are the holes",
+    )
+)
