@@ -6,7 +6,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 from hypothesis.extra import numpy as hnp
 
-from volvis_edu import Volume, gradient, trilinear
+from volvis_edu import Volume, _fields_kernels, gradient, trilinear
 from volvis_edu.fields import as_volume
 
 
@@ -105,6 +105,32 @@ def test_trilinear_matches_numpy_reference_and_keeps_shape():
     assert got.shape == (4, 7)
     np.testing.assert_allclose(got.ravel(), numpy_trilinear(data, idx.reshape(-1, 3)), rtol=1e-12)
     assert isinstance(trilinear(data, [1.0, 1.0, 1.0]), float)
+
+
+def test_kernel_helpers_match_the_numpy_reference_cell_by_cell():
+    # The @njit helpers other kernels (ray caster, cube normals) call directly, one point at a time.
+    rng = np.random.default_rng(0)
+    data = rng.normal(size=(7, 5, 6))
+    index = rng.uniform(0, 1, size=(300, 3)) * (np.array(data.shape) - 1)
+    index[:10] = np.array(data.shape) - 1  # points on the last sample belong to the last cell
+    index[10:20, 0] = 0.0
+    ours = []
+    for x, y, z in index:
+        i, u = _fields_kernels.cell_and_weight(x, data.shape[0])
+        j, v = _fields_kernels.cell_and_weight(y, data.shape[1])
+        k, w = _fields_kernels.cell_and_weight(z, data.shape[2])
+        assert 0.0 <= u <= 1.0 and 0.0 <= v <= 1.0 and 0.0 <= w <= 1.0
+        ours.append(_fields_kernels.trilinear_at(data, i, j, k, u, v, w))
+    assert np.allclose(ours, numpy_trilinear(data, index), rtol=1e-12, atol=1e-12)
+
+
+def test_central_difference_helper_matches_numpy_gradient_at_every_sample():
+    data = np.random.default_rng(1).normal(size=(4, 5, 3))
+    spacing = (0.5, 2.0, 1.5)
+    expected = np.stack(np.gradient(data, *spacing, edge_order=1), axis=-1)
+    for i, j, k in np.ndindex(data.shape):
+        got = _fields_kernels.central_difference(data, i, j, k, *spacing)
+        assert np.allclose(got, expected[i, j, k], rtol=1e-12), (i, j, k)
 
 
 def test_trilinear_outside_points():

@@ -4,28 +4,11 @@ import numpy as np
 import pytest
 
 import datasets_gen
-from volvis_edu import TransferFunction, Volume, trilinear
+from volvis_edu import TransferFunction
 from volvis_edu.rendering import _raycast_kernels as K
 from volvis_edu.rendering.compositing import correct_opacity
 from volvis_edu.rendering.raycast import prepare, visible_blocks
 from volvis_edu.rendering.shading import blinn_phong
-
-
-def test_sampling_helpers_match_the_library_trilinear():
-    vol = datasets_gen.smooth_noise(size=(7, 5, 6), seed=3, sigma=1.0)
-    data = vol.data.astype(np.float64)
-    rng = np.random.default_rng(0)
-    index = rng.uniform(0, 1, size=(300, 3)) * (np.array(data.shape) - 1)
-    index[:10] = np.array(data.shape) - 1  # points on the last sample
-    index[10:20, 0] = 0.0
-    ours = []
-    for x, y, z in index:
-        i, u = K.cell_and_weight(x, data.shape[0])
-        j, v = K.cell_and_weight(y, data.shape[1])
-        k, w = K.cell_and_weight(z, data.shape[2])
-        ours.append(K.trilinear_at(data, i, j, k, u, v, w))
-    expected = trilinear(Volume(data), index)
-    assert np.allclose(ours, expected, rtol=1e-12, atol=1e-12)
 
 
 def test_block_ranges_match_numpy_over_each_blocks_samples():

@@ -8,7 +8,7 @@ is cut into slabs of thickness ``step`` (the last one thinner), each represented
 at its middle (``slabs``, ``sample_t``). One ray per pixel, rays in parallel (``prange``).
 ``Camera.rays``, ``clip_rays`` and ``ray_samples`` call the same helpers.
 
-Per sample the pipeline of the lecture: 1. interpolation (trilinear), 2. gradient (trilinear
+Per sample the pipeline of the lecture: 1. interpolation (trilinear, the helpers of ``volvis_edu._fields_kernels``), 2. gradient (trilinear
 interpolation of the central-difference gradient computed once per volume), 3. classification
 (lookup table), 4. shading (Blinn-Phong), 5. compositing (front to back, with early ray
 termination). Empty space is skipped a block at a time: a block whose samples all classify to
@@ -19,50 +19,10 @@ import math
 
 from numba import njit, prange
 
+from .._fields_kernels import FMA, blend_corners, cell_and_weight, cell_corners, trilinear_at
+
 MODE_COMPOSITE = 0
 MODE_SHADED = 1
-# Fused multiply-add only: a * b + c in one rounding. No other fast-math licence (infinities and
-# NaN keep their meaning: the kernels use inf for "never" and -inf for "nothing seen yet").
-FMA = {"contract"}
-
-
-@njit(cache=True, fastmath=FMA)
-def cell_and_weight(x, n):
-    """The cell ``i`` holding index coordinate ``x`` on an axis of ``n`` samples, and ``x - i``.
-
-    A point on the last sample belongs to the last cell (``i = n - 2``, weight 1).
-    """
-    i = min(int(x), n - 2)
-    return i, x - i
-
-
-@njit(cache=True, fastmath=FMA)
-def cell_corners(data, i, j, k):
-    """The 8 corner values of cell (i, j, k), named c<x><y><z> by their offsets (0 or 1)."""
-    return (
-        float(data[i, j, k]), float(data[i + 1, j, k]), float(data[i, j + 1, k]), float(data[i + 1, j + 1, k]),
-        float(data[i, j, k + 1]), float(data[i + 1, j, k + 1]), float(data[i, j + 1, k + 1]),
-        float(data[i + 1, j + 1, k + 1]),
-    )  # fmt: skip
-
-
-@njit(cache=True, fastmath=FMA)
-def blend_corners(corners, u, v, w):
-    """Trilinear blend of a cell's corners at local coordinates (u, v, w): along x, then y, then z."""
-    c000, c100, c010, c110, c001, c101, c011, c111 = corners
-    c00 = c000 * (1.0 - u) + c100 * u
-    c10 = c010 * (1.0 - u) + c110 * u
-    c01 = c001 * (1.0 - u) + c101 * u
-    c11 = c011 * (1.0 - u) + c111 * u
-    c0 = c00 * (1.0 - v) + c10 * v
-    c1 = c01 * (1.0 - v) + c11 * v
-    return c0 * (1.0 - w) + c1 * w
-
-
-@njit(cache=True, fastmath=FMA)
-def trilinear_at(data, i, j, k, u, v, w):
-    """Trilinear value in cell (i, j, k) at local coordinates (u, v, w)."""
-    return blend_corners(cell_corners(data, i, j, k), u, v, w)
 
 
 @njit(cache=True, fastmath=FMA)
