@@ -3,15 +3,13 @@
 
 import pytest
 
-from volvis_edu._paths import lessons_dir, solutions_dir
-from volvis_edu.grading.grader import grade_all, write_report
+from volvis_edu.grading.testing import (
+    assert_caught,
+    assert_passes,
+    assert_solution_full_and_stub_zero,
+    mistake_cases,
+)
 from volvis_edu.grading.testing import judge_source as _judge
-
-
-def judge_source(exercise_id: str, source: str):
-    score, hints, _ = _judge(exercise_id, source)
-    return score, hints
-
 
 # -- correct, written differently from the solutions -----------------------------------------------
 
@@ -83,8 +81,7 @@ def place_contours(slice_lines, axis, origin, spacing):
     ],
 )
 def test_a_correct_independent_implementation_passes_everything(exercise_id, source):
-    score, hints = judge_source(exercise_id, source)
-    assert score == 1.0 and not hints, hints
+    assert_passes(exercise_id, source)
 
 
 # -- typical mistakes -----------------------------------------------------------------------------
@@ -263,12 +260,9 @@ CATALOGUE = {
 }
 
 
-@pytest.mark.parametrize(("exercise_id", "name"), [(e, n) for e, c in CATALOGUE.items() for n in c])
-def test_typical_mistakes_lose_points_with_the_matching_hint(exercise_id, name):
-    source, hint_words = CATALOGUE[exercise_id][name]
-    score, hints = judge_source(exercise_id, source)
-    assert score < 1.0, f"{name}: the wrong implementation got full marks"
-    assert any(hint_words in h for h in hints), f"{name}: hints given were {hints}"
+@pytest.mark.parametrize(("exercise_id", "name", "source", "hint_words"), mistake_cases(CATALOGUE))
+def test_typical_mistakes_lose_points_with_the_matching_hint(exercise_id, name, source, hint_words):
+    assert_caught(exercise_id, source, hint_words, name=name)
 
 
 def test_a_nesting_error_says_where():
@@ -281,15 +275,5 @@ def test_a_nesting_error_says_where():
 # -- the whole lesson through the grader ----------------------------------------------------------
 
 
-def test_solutions_get_full_marks_with_hidden_cases():
-    (result,) = grade_all(
-        [str(p) for p in sorted(solutions_dir().glob("02_*.ipynb"))], progress=False, seed="class-secret"
-    )
-    assert result["score"] == result["max_score"] == 10, write_report([result], "text")
-    assert any(c["hidden"] for e in result["exercises"] for c in e["cases"])
-
-
-def test_stubs_score_zero_and_say_not_implemented():
-    (result,) = grade_all([str(p) for p in sorted(lessons_dir().glob("02_*.ipynb"))], progress=False)
-    assert result["score"] == 0 and result["max_score"] == 10
-    assert {c["status"] for e in result["exercises"] for c in e["cases"]} == {"not_implemented"}
+def test_the_solution_scores_full_marks_and_the_stub_zero():
+    assert_solution_full_and_stub_zero("02", 10)

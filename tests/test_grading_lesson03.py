@@ -6,16 +6,15 @@ import numpy as np
 import pytest
 
 from volvis_edu import squares
-from volvis_edu._paths import lessons_dir, solutions_dir
-from volvis_edu.grading.grader import grade_all, write_report
+from volvis_edu.grading.grader import grade_all
 from volvis_edu.grading.registry import get_exercise
+from volvis_edu.grading.testing import (
+    assert_caught,
+    assert_passes,
+    assert_solution_full_and_stub_zero,
+    mistake_cases,
+)
 from volvis_edu.grading.testing import judge_source as _judge
-
-
-def judge_source(exercise_id: str, source: str):
-    score, hints, _ = _judge(exercise_id, source)
-    return score, hints
-
 
 CORRECT = {
     "03.case_index": """
@@ -220,16 +219,12 @@ def decide_ambiguous(f0, f1, f2, f3, iso):
 
 @pytest.mark.parametrize("exercise_id", sorted(CORRECT))
 def test_a_correct_independent_implementation_passes_everything(exercise_id):
-    score, hints = judge_source(exercise_id, CORRECT[exercise_id])
-    assert score == 1.0 and not hints, hints
+    assert_passes(exercise_id, CORRECT[exercise_id])
 
 
-@pytest.mark.parametrize(("exercise_id", "name"), [(e, n) for e, cat in WRONG.items() for n in cat])
-def test_typical_mistakes_lose_points_with_the_matching_hint(exercise_id, name):
-    source, hint_words = WRONG[exercise_id][name]
-    score, hints = judge_source(exercise_id, source)
-    assert score < 1.0, f"{name}: the wrong implementation got full marks"
-    assert any(hint_words in h for h in hints), f"{name}: hints given were {hints}"
+@pytest.mark.parametrize(("exercise_id", "name", "source", "hint_words"), mistake_cases(WRONG))
+def test_typical_mistakes_lose_points_with_the_matching_hint(exercise_id, name, source, hint_words):
+    assert_caught(exercise_id, source, hint_words, name=name)
 
 
 def test_each_mistake_already_fails_a_public_case():
@@ -270,13 +265,5 @@ def _grade(paths, **kw):
     return grade_all([str(p) for p in paths], progress=False, **kw)
 
 
-def test_solutions_get_full_marks_with_hidden_cases():
-    (result,) = _grade(sorted(solutions_dir().glob("03_*.ipynb")), seed="class-secret")
-    assert result["score"] == result["max_score"] == 10, write_report([result], "text")
-    assert result["hidden_cases"]
-
-
-def test_stubs_score_zero_and_say_not_implemented():
-    (result,) = _grade(sorted(lessons_dir().glob("03_*.ipynb")))
-    assert result["score"] == 0 and result["max_score"] == 10
-    assert {c["status"] for e in result["exercises"] for c in e["cases"]} == {"not_implemented"}
+def test_the_solution_scores_full_marks_and_the_stub_zero():
+    assert_solution_full_and_stub_zero("03", 10)

@@ -3,15 +3,12 @@ zero, and each typical mistake, written as a student would write it, loses point
 
 import pytest
 
-from volvis_edu._paths import lessons_dir, solutions_dir
-from volvis_edu.grading.grader import grade_all, write_report
-from volvis_edu.grading.testing import judge_source as _judge
-
-
-def judge_source(exercise_id: str, source: str):
-    score, hints, _ = _judge(exercise_id, source)
-    return score, hints
-
+from volvis_edu.grading.testing import (
+    assert_caught,
+    assert_passes,
+    assert_solution_full_and_stub_zero,
+    mistake_cases,
+)
 
 CORRECT = {
     "07.surface_cells": """
@@ -309,25 +306,13 @@ def shade_point(gradient, light):
 
 @pytest.mark.parametrize("exercise_id", sorted(CORRECT))
 def test_a_correct_independent_implementation_passes_everything(exercise_id):
-    score, hints = judge_source(exercise_id, CORRECT[exercise_id])
-    assert score == 1.0 and not hints, hints
+    assert_passes(exercise_id, CORRECT[exercise_id])
 
 
-@pytest.mark.parametrize(
-    ("exercise_id", "name"), [(ex, name) for ex, mistakes in WRONG.items() for name in mistakes]
-)
-def test_typical_mistakes_lose_points_with_the_matching_hint(exercise_id, name):
-    source, hint_words = WRONG[exercise_id][name]
-    score, hints = judge_source(exercise_id, source)
-    assert score < 1.0, f"{name}: the wrong implementation got full marks"
-    assert any(hint_words in h for h in hints), f"{name}: hints given were {hints}"
+@pytest.mark.parametrize(("exercise_id", "name", "source", "hint_words"), mistake_cases(WRONG))
+def test_typical_mistakes_lose_points_with_the_matching_hint(exercise_id, name, source, hint_words):
+    assert_caught(exercise_id, source, hint_words, name=name)
 
 
-def test_solutions_get_full_marks_and_stubs_score_zero():
-    (solved,) = grade_all(
-        sorted(str(p) for p in solutions_dir().glob("07_*.ipynb")), progress=False, seed="s"
-    )
-    assert solved["score"] == solved["max_score"] == 13, write_report([solved], "text")
-    (stub,) = grade_all(sorted(str(p) for p in lessons_dir().glob("07_*.ipynb")), progress=False)
-    assert stub["score"] == 0 and stub["max_score"] == 13
-    assert {c["status"] for e in stub["exercises"] for c in e["cases"]} == {"not_implemented"}
+def test_the_solution_scores_full_marks_and_the_stub_zero():
+    assert_solution_full_and_stub_zero("07", 13)

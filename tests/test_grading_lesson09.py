@@ -3,9 +3,12 @@ score zero, and each typical mistake, written as a student would, loses points w
 
 import pytest
 
-from volvis_edu._paths import lessons_dir, solutions_dir
-from volvis_edu.grading.grader import grade_all
-from volvis_edu.grading.testing import judge_source
+from volvis_edu.grading.testing import (
+    assert_caught,
+    assert_passes,
+    assert_solution_full_and_stub_zero,
+    mistake_cases,
+)
 
 CORRECT = {
     "09.slab_opacity": """
@@ -234,21 +237,14 @@ def composite_until(colors, alphas, threshold):
 
 @pytest.mark.parametrize("exercise_id", list(CORRECT))
 def test_a_correct_independent_implementation_passes_everything(exercise_id):
-    score, _hints, outcomes = judge_source(exercise_id, CORRECT[exercise_id])
-    assert score == 1.0, [o.feedback() for o in outcomes if not o.passed]
+    outcomes = assert_passes(exercise_id, CORRECT[exercise_id])
     assert any(o.case.hidden for o in outcomes)
 
 
-@pytest.mark.parametrize(("exercise_id", "name"), [(e, n) for e, cat in WRONG.items() for n in cat])
-def test_typical_mistakes_lose_points_with_the_matching_hint(exercise_id, name):
-    source, hint_words = WRONG[exercise_id][name]
-    score, hints, _ = judge_source(exercise_id, source)
-    assert score < 1.0, f"{name}: the wrong implementation got full marks"
-    assert any(hint_words in h for h in hints), f"{name}: hints given were {hints}"
+@pytest.mark.parametrize(("exercise_id", "name", "source", "hint_words"), mistake_cases(WRONG))
+def test_typical_mistakes_lose_points_with_the_matching_hint(exercise_id, name, source, hint_words):
+    assert_caught(exercise_id, source, hint_words, name=name)
 
 
-def test_the_solution_scores_full_marks_and_the_stubs_zero():
-    (solution,) = grade_all(sorted(solutions_dir().glob("09_*.ipynb")), progress=False, seed="lesson-09")
-    assert solution["score"] == solution["max_score"] == 10
-    (stub,) = grade_all(sorted(lessons_dir().glob("09_*.ipynb")), progress=False)
-    assert stub["score"] == 0 and stub["max_score"] == 10
+def test_the_solution_scores_full_marks_and_the_stub_zero():
+    assert_solution_full_and_stub_zero("09", 10)
