@@ -22,6 +22,16 @@ def test_2d_field_becomes_a_flat_image():
     assert grid.dimensions == (4, 5, 1)
 
 
+def test_mesh_normals_become_the_active_normals():
+    verts = np.array([[0, 0, 0], [1, 0, 0], [0, 1, 0]], float)
+    normals = np.tile([0.0, 0.0, 1.0], (3, 1))
+    poly = to_pyvista((verts, np.array([[0, 1, 2]]), normals))
+    assert poly.point_data.active_normals is not None
+    assert np.allclose(poly.point_data.active_normals, normals)
+    with pytest.raises(ValueError, match="normals"):
+        to_pyvista((verts, np.array([[0, 1, 2]]), normals[:2]))
+
+
 def test_mesh_to_pyvista_and_bad_meshes():
     verts = np.array([[0, 0, 0], [1, 0, 0], [0, 1, 0]], float)
     poly = to_pyvista((verts, np.array([[0, 1, 2]])))

@@ -55,7 +55,15 @@ def to_pyvista(obj, *, name: str = "values"):
         cells = np.hstack([np.full((len(faces), 1), 3, dtype=np.int64), faces.astype(np.int64)])
         poly = pv.PolyData(vertices, cells.ravel())
         if normals is not None:
-            poly.point_data["Normals"] = np.asarray(normals, dtype=np.float32)
+            normals = np.asarray(normals, dtype=np.float32)
+            if normals.shape != vertices.shape:
+                raise ValueError(
+                    f"normals must have the shape of vertices {vertices.shape}, got {normals.shape}"
+                )
+            # Active normals: VTK's renderer then shades with the gradient normals (smooth, as the
+            # lessons explain) instead of computing its own from the faces.
+            poly.point_data.set_array(normals, "Normals")
+            poly.point_data.active_normals_name = "Normals"
         return poly
 
     vol = obj if isinstance(obj, Volume) else Volume(as_field(obj, "obj"))
