@@ -3,6 +3,8 @@
 import json
 import os
 from pathlib import Path
+from queue import Empty
+from time import monotonic
 
 import nbformat
 import pytest
@@ -16,6 +18,40 @@ SOLUTIONS = sorted(solutions_dir().glob("*.ipynb"))
 LESSONS = sorted(lessons_dir().glob("*.ipynb"))
 
 
+POLL_SLICE = 2.0  # seconds
+
+
+def _poll_in_slices(channel):
+    """Make ``channel.get_msg`` wait in short slices, polling the socket afresh each time.
+
+    Rarely the kernel's reply to a cell with ipywidgets sits in the socket while the client
+    keeps waiting (nbclient issue 312: kernel idle, client idle in its event loop): one long
+    ``poll`` on the ZMQ socket misses the wake-up. A new ``poll`` checks the socket's events
+    first, so asking again every couple of seconds picks such a message up.
+    """
+    get_msg = channel.get_msg
+
+    async def sliced_get_msg(timeout=None):
+        deadline = None if timeout is None else monotonic() + timeout
+        while True:
+            left = POLL_SLICE if deadline is None else max(0.0, min(POLL_SLICE, deadline - monotonic()))
+            try:
+                return await get_msg(timeout=left)
+            except Empty:
+                if deadline is not None and monotonic() >= deadline:
+                    raise
+
+    channel.get_msg = sliced_get_msg
+
+
+class SlicedPollingClient(NotebookClient):
+    async def async_start_new_kernel_client(self):
+        kc = await super().async_start_new_kernel_client()
+        _poll_in_slices(kc.shell_channel)
+        _poll_in_slices(kc.iopub_channel)
+        return kc
+
+
 def execute(path: Path, tmp_path: Path, *, strict: bool):
     env_before = dict(os.environ)
     os.environ["VOLVIS_EDU_PV_BACKEND"] = "static"
@@ -23,12 +59,11 @@ def execute(path: Path, tmp_path: Path, *, strict: bool):
     if strict:
         os.environ["VOLVIS_EDU_CHECK_STRICT"] = "1"
     try:
-        # A cell here takes seconds. Rarely the kernel's reply to a cell with ipywidgets never
-        # arrives (nbclient issue 312: kernel idle, client waiting): time out early and run the
-        # notebook once more in a fresh kernel rather than fail the build on a lost message.
+        # A cell here takes seconds. Should a reply still get lost (see _poll_in_slices), time
+        # out early and run the notebook once more in a fresh kernel rather than fail the build.
         for attempt in (1, 2):
             nb = nbformat.read(path, as_version=4)
-            client = NotebookClient(
+            client = SlicedPollingClient(
                 nb, timeout=240, kernel_name="python3", resources={"metadata": {"path": str(tmp_path)}}
             )
             try:
