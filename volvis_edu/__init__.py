@@ -25,6 +25,8 @@ _LAZY = {
     "TransferFunction": "volvis_edu.rendering",
     "Camera": "volvis_edu.rendering",
     "render": "volvis_edu.rendering",
+    "render_slices": "volvis_edu.object_order",
+    "splat": "volvis_edu.object_order",
 }
 
 __all__ = ["Volume", "gradient", "trilinear", *_LAZY]
