@@ -175,9 +175,9 @@ def test_hausdorff_distance_against_sampling():
 
 
 def test_point_triangle_distance_regions():
-    from volvis_edu.mesh import _point_triangle_distance
+    from volvis_edu.mesh import _point_triangle_distance2
 
-    a, b, c = np.array([0.0, 0, 0]), np.array([1.0, 0, 0]), np.array([0.0, 1, 0])
+    tri = np.array([[0.0, 0, 0], [1.0, 0, 0], [0.0, 1, 0]])
     cases = {  # point: distance, one per Voronoi region of the triangle
         (0.2, 0.2, 0.5): 0.5,  # above the inside
         (-1, -1, 0): np.sqrt(2),  # vertex a
@@ -188,7 +188,44 @@ def test_point_triangle_distance_regions():
         (1, 1, 0): np.sqrt(0.5),  # edge bc
     }
     for p, d in cases.items():
-        assert _point_triangle_distance(np.array(p, float), a, b, c) == pytest.approx(d)
+        assert np.sqrt(_point_triangle_distance2(*map(float, p), tri)) == pytest.approx(d)
+        # every region again with the corners relabelled: the distance may not depend on the order
+        for order in ([1, 2, 0], [2, 0, 1], [0, 2, 1]):
+            assert np.sqrt(_point_triangle_distance2(*map(float, p), tri[order])) == pytest.approx(d)
+
+
+def _brute_point_surface(points, vertices, faces):
+    """Plain NumPy reference: every point against every triangle (plane projection when it falls
+    inside, else the nearest of the three edges)."""
+    best = np.full(len(points), np.inf)
+    for a, b, c in vertices[faces].astype(np.float64):
+        # minimise |a + s (b - a) + t (c - a) - p| over the triangle: the unconstrained plane
+        # optimum when it lies inside, else the best of the three edges (clamped segments)
+        e0, e1 = b - a, c - a
+        gram = np.array([[e0 @ e0, e0 @ e1], [e0 @ e1, e1 @ e1]])
+        rhs = np.stack([(points - a) @ e0, (points - a) @ e1], axis=1)
+        st = np.linalg.solve(gram, rhs.T).T
+        inside = (st[:, 0] >= 0) & (st[:, 1] >= 0) & (st.sum(axis=1) <= 1)
+        plane = np.linalg.norm(a + st[:, :1] * e0 + st[:, 1:] * e1 - points, axis=1)
+        d = np.where(inside, plane, np.inf)
+        for p0, p1 in ((a, b), (b, c), (c, a)):
+            seg = p1 - p0
+            u = np.clip((points - p0) @ seg / (seg @ seg), 0, 1)
+            d = np.minimum(d, np.linalg.norm(p0 + u[:, None] * seg - points, axis=1))
+        best = np.minimum(best, d)
+    return best
+
+
+def test_grid_search_finds_the_nearest_triangle_like_brute_force():
+    from volvis_edu.mesh import _distances_to_surface
+
+    v, f = torus_mesh()
+    rng = np.random.default_rng(4)
+    mesh = Mesh(v + rng.normal(scale=0.01, size=v.shape), f)
+    # points near the surface, far from it, and outside the mesh's box in every direction
+    points = np.concatenate([v + rng.normal(scale=0.05, size=v.shape), rng.uniform(-3, 3, size=(200, 3))])
+    expected = _brute_point_surface(points, mesh.vertices, mesh.faces)
+    assert np.allclose(_distances_to_surface(points, mesh), expected, rtol=1e-9, atol=1e-6)
 
 
 def test_face_and_vertex_normals():
@@ -237,7 +274,7 @@ def test_check_result_as_dict_and_text():
 
 def test_point_triangle_distance_against_dense_sampling():
     # NumPy reference: the nearest of many points spread over the triangle (barycentric grid)
-    from volvis_edu.mesh import _point_triangle_distance
+    from volvis_edu.mesh import _point_triangle_distance2
 
     rng = np.random.default_rng(5)
     u, v = np.meshgrid(np.linspace(0, 1, 301), np.linspace(0, 1, 301))
@@ -248,6 +285,6 @@ def test_point_triangle_distance_against_dense_sampling():
         p = rng.normal(size=3) * 2
         samples = a + u[:, None] * (b - a) + v[:, None] * (c - a)
         reference = np.linalg.norm(samples - p, axis=1).min()
-        got = _point_triangle_distance(p, a, b, c)
+        got = np.sqrt(_point_triangle_distance2(*p, np.array([a, b, c])))
         assert got <= reference + 1e-12  # the exact distance is never above a sampled one
         assert reference - got < 0.02 * max(np.linalg.norm(b - a), np.linalg.norm(c - a))

@@ -281,62 +281,138 @@ def enclosed_volume(vertices, faces) -> float:
 
 
 @njit(cache=True)
-def _point_triangle_distance(p, a, b, c):
-    """Distance from p to the triangle abc (closest point by regions, Ericson 2005, 5.1.5)."""
-    ab = b - a
-    ac = c - a
-    ap = p - a
-    d1 = ab @ ap
-    d2 = ac @ ap
-    if d1 <= 0.0 and d2 <= 0.0:
-        return np.sqrt(ap @ ap)
-    bp = p - b
-    d3 = ab @ bp
-    d4 = ac @ bp
-    if d3 >= 0.0 and d4 <= d3:
-        return np.sqrt(bp @ bp)
+def _point_triangle_distance2(px, py, pz, tri):
+    """Squared distance from p to the triangle ``tri`` = (a, b, c) rows of a (3, 3) array.
+
+    Closest point by Voronoi regions of the triangle (Ericson 2005, 5.1.5), in scalars: small
+    array temporaries would cost more than the arithmetic.
+    """
+    ax, ay, az = tri[0, 0], tri[0, 1], tri[0, 2]
+    abx, aby, abz = tri[1, 0] - ax, tri[1, 1] - ay, tri[1, 2] - az
+    acx, acy, acz = tri[2, 0] - ax, tri[2, 1] - ay, tri[2, 2] - az
+    apx, apy, apz = px - ax, py - ay, pz - az
+    d1 = abx * apx + aby * apy + abz * apz
+    d2 = acx * apx + acy * apy + acz * apz
+    if d1 <= 0.0 and d2 <= 0.0:  # vertex region a
+        return apx * apx + apy * apy + apz * apz
+    bpx, bpy, bpz = px - tri[1, 0], py - tri[1, 1], pz - tri[1, 2]
+    d3 = abx * bpx + aby * bpy + abz * bpz
+    d4 = acx * bpx + acy * bpy + acz * bpz
+    if d3 >= 0.0 and d4 <= d3:  # vertex region b
+        return bpx * bpx + bpy * bpy + bpz * bpz
+    cpx, cpy, cpz = px - tri[2, 0], py - tri[2, 1], pz - tri[2, 2]
+    d5 = abx * cpx + aby * cpy + abz * cpz
+    d6 = acx * cpx + acy * cpy + acz * cpz
+    if d6 >= 0.0 and d5 <= d6:  # vertex region c
+        return cpx * cpx + cpy * cpy + cpz * cpz
     vc = d1 * d4 - d3 * d2
-    if vc <= 0.0 and d1 >= 0.0 and d3 <= 0.0:
-        q = a + ab * (d1 / (d1 - d3))
-        return np.sqrt((p - q) @ (p - q))
-    cp = p - c
-    d5 = ab @ cp
-    d6 = ac @ cp
-    if d6 >= 0.0 and d5 <= d6:
-        return np.sqrt(cp @ cp)
+    if vc <= 0.0 and d1 >= 0.0 and d3 <= 0.0:  # edge ab
+        s = d1 / (d1 - d3)
+        qx, qy, qz = apx - s * abx, apy - s * aby, apz - s * abz
+        return qx * qx + qy * qy + qz * qz
     vb = d5 * d2 - d1 * d6
-    if vb <= 0.0 and d2 >= 0.0 and d6 <= 0.0:
-        q = a + ac * (d2 / (d2 - d6))
-        return np.sqrt((p - q) @ (p - q))
+    if vb <= 0.0 and d2 >= 0.0 and d6 <= 0.0:  # edge ac
+        s = d2 / (d2 - d6)
+        qx, qy, qz = apx - s * acx, apy - s * acy, apz - s * acz
+        return qx * qx + qy * qy + qz * qz
     va = d3 * d6 - d5 * d4
-    if va <= 0.0 and (d4 - d3) >= 0.0 and (d5 - d6) >= 0.0:
-        q = b + (c - b) * ((d4 - d3) / ((d4 - d3) + (d5 - d6)))
-        return np.sqrt((p - q) @ (p - q))
+    if va <= 0.0 and (d4 - d3) >= 0.0 and (d5 - d6) >= 0.0:  # edge bc
+        s = (d4 - d3) / ((d4 - d3) + (d5 - d6))
+        qx = bpx - s * (tri[2, 0] - tri[1, 0])
+        qy = bpy - s * (tri[2, 1] - tri[1, 1])
+        qz = bpz - s * (tri[2, 2] - tri[1, 2])
+        return qx * qx + qy * qy + qz * qz
+    # inside the face: the distance to the plane
     denom = 1.0 / (va + vb + vc)
-    q = a + ab * (vb * denom) + ac * (vc * denom)
-    return np.sqrt((p - q) @ (p - q))
+    v = vb * denom
+    w = vc * denom
+    qx, qy, qz = apx - v * abx - w * acx, apy - v * aby - w * acy, apz - v * abz - w * acz
+    return qx * qx + qy * qy + qz * qz
+
+
+@njit(cache=True)
+def _bin_triangles(tris, lo, h, dims):
+    """A uniform grid over the triangles: cell -> the triangles whose bounding box overlaps it (CSR)."""
+    n_cells = dims[0] * dims[1] * dims[2]
+    count = np.zeros(n_cells + 1, np.int64)
+    box = np.empty((tris.shape[0], 6), np.int64)
+    for t in range(tris.shape[0]):
+        for ax in range(3):
+            a = min(tris[t, 0, ax], tris[t, 1, ax], tris[t, 2, ax])
+            b = max(tris[t, 0, ax], tris[t, 1, ax], tris[t, 2, ax])
+            box[t, ax] = min(max(int((a - lo[ax]) / h), 0), dims[ax] - 1)
+            box[t, 3 + ax] = min(max(int((b - lo[ax]) / h), 0), dims[ax] - 1)
+        for i in range(box[t, 0], box[t, 3] + 1):
+            for j in range(box[t, 1], box[t, 4] + 1):
+                for k in range(box[t, 2], box[t, 5] + 1):
+                    count[(i * dims[1] + j) * dims[2] + k + 1] += 1
+    start = np.cumsum(count)
+    fill = start[:-1].copy()
+    members = np.empty(start[-1], np.int64)
+    for t in range(tris.shape[0]):
+        for i in range(box[t, 0], box[t, 3] + 1):
+            for j in range(box[t, 1], box[t, 4] + 1):
+                for k in range(box[t, 2], box[t, 5] + 1):
+                    c = (i * dims[1] + j) * dims[2] + k
+                    members[fill[c]] = t
+                    fill[c] += 1
+    return start, members
 
 
 @njit(cache=True, parallel=True)
-def _points_to_surface(points, vertices, faces, out):
+def _points_to_surface(points, tris, lo, h, dims, start, members, out):
+    """Distance from each point to the nearest triangle, searching grid cells ring by ring.
+
+    Every triangle not yet looked at lies in cells more than ``r`` rings away from the point's
+    cell, so at least ``r h`` away: once the best distance found is within that, stop.
+    """
     for n in prange(points.shape[0]):
+        px, py, pz = points[n, 0], points[n, 1], points[n, 2]
+        ci = min(max(int((px - lo[0]) / h), 0), dims[0] - 1)
+        cj = min(max(int((py - lo[1]) / h), 0), dims[1] - 1)
+        ck = min(max(int((pz - lo[2]) / h), 0), dims[2] - 1)
         best = np.inf
-        p = points[n]
-        for t in range(faces.shape[0]):
-            d = _point_triangle_distance(
-                p, vertices[faces[t, 0]], vertices[faces[t, 1]], vertices[faces[t, 2]]
-            )
-            if d < best:
-                best = d
-        out[n] = best
+        r_max = max(ci, dims[0] - 1 - ci, cj, dims[1] - 1 - cj, ck, dims[2] - 1 - ck)
+        for r in range(r_max + 1):
+            for i in range(max(ci - r, 0), min(ci + r, dims[0] - 1) + 1):
+                for j in range(max(cj - r, 0), min(cj + r, dims[1] - 1) + 1):
+                    for k in range(max(ck - r, 0), min(ck + r, dims[2] - 1) + 1):
+                        if max(abs(i - ci), abs(j - cj), abs(k - ck)) != r:
+                            continue  # an inner ring, already searched
+                        c = (i * dims[1] + j) * dims[2] + k
+                        for m in range(start[c], start[c + 1]):
+                            d2 = _point_triangle_distance2(px, py, pz, tris[members[m]])
+                            if d2 < best:
+                                best = d2
+            if best <= (r * h) ** 2:
+                break
+        out[n] = np.sqrt(best)
+
+
+def _distances_to_surface(points: np.ndarray, mesh: Mesh) -> np.ndarray:
+    tris = np.ascontiguousarray(mesh.vertices[mesh.faces], dtype=np.float64)  # (m, 3, 3)
+    lo = tris.reshape(-1, 3).min(axis=0)
+    hi = tris.reshape(-1, 3).max(axis=0)
+    extent = float(max((hi - lo).max(), 1e-12))
+    # Cells about twice a triangle's size hold a few triangles each; at most 128 per axis.
+    size = float(np.median(tris.max(axis=1) - tris.min(axis=1), axis=0).max()) if len(tris) else extent
+    h = max(2.0 * size, extent / 128.0, 1e-12)
+    dims = np.minimum(np.floor((hi - lo) / h).astype(np.int64) + 1, 128)
+    start, members = _bin_triangles(tris, lo, h, dims)
+    out = np.empty(len(points))
+    _points_to_surface(points, tris, lo, h, dims, start, members, out)
+    return out
 
 
 def hausdorff_distance(a, b) -> float:
     """Symmetric distance between two meshes: the largest distance from a vertex of one to the
     surface of the other, both ways.
 
-    ``a`` and ``b`` are :class:`Mesh` objects or ``(vertices, faces)`` pairs. The cost is
-    (vertices x triangles), meant for the small meshes of tests and grading.
+    ``a`` and ``b`` are :class:`Mesh` objects or ``(vertices, faces)`` pairs. Vertices only (not
+    every surface point) stand for the source surface, which is exact for the meshes of one
+    isosurface at different resolutions up to the triangles' size. Triangles are binned in a
+    uniform grid and each vertex searches the cells around it ring by ring, so the cost grows
+    about linearly with the meshes' sizes rather than as vertices x triangles.
 
     Examples
     --------
@@ -351,12 +427,8 @@ def hausdorff_distance(a, b) -> float:
     worst = 0.0
     for src, dst in ((ma, mb), (mb, ma)):
         used = np.unique(src.faces)
-        pts = np.ascontiguousarray(src.vertices[used], dtype=np.float64)
-        out = np.empty(len(pts))
-        _points_to_surface(
-            pts, np.ascontiguousarray(dst.vertices, dtype=np.float64), dst.faces.astype(np.int64), out
-        )
-        worst = max(worst, float(out.max()))
+        points = np.ascontiguousarray(src.vertices[used], dtype=np.float64)
+        worst = max(worst, float(_distances_to_surface(points, dst).max()))
     return worst
 
 
