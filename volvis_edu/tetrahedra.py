@@ -1,0 +1,594 @@
+r"""Marching tetrahedra: cut every cube into 5 or 6 tetrahedra and contour each one.
+
+Inside a tetrahedron the field is taken as the **linear** function through its four samples.
+Its level set ``f = iso`` is a plane, so each tetrahedron holds at most one flat piece of surface:
+a triangle (one corner on its own side) or a quadrilateral (two and two), cut into two triangles.
+A linear function has no saddle, so unlike marching cubes (lesson 05) there is no ambiguous case
+to decide: the 16-entry table below is the whole algorithm.
+
+Numbering. Cube corners are those of :mod:`volvis_edu.cubes.table` (Lorensen & Cline, from 0)::
+
+    v0 (0,0,0)  v1 (1,0,0)  v2 (1,1,0)  v3 (0,1,0)  v4 (0,0,1)  v5 (1,0,1)  v6 (1,1,1)  v7 (0,1,1)
+
+A tetrahedron is 4 corner numbers ``(t0, t1, t2, t3)``, always listed with positive orientation
+(``det(t1 - t0, t2 - t0, t3 - t0) > 0``); its edges are :data:`TET_EDGES`, edge m from corner
+``TET_EDGES[m, 0]`` to ``TET_EDGES[m, 1]``.
+
+The two splits (:func:`cube_tetrahedra`):
+
+``split=6``
+    The six tetrahedra around the main diagonal v0-v6, one per path v0 -> v6 along the three
+    axes (Kuhn's triangulation). Every face of the cube is cut by the diagonal from its lowest to
+    its highest corner, the same in every cube, so neighbours always match.
+``split=5``
+    One central tetrahedron on four corners no two of which share an edge, plus the four corner
+    tetrahedra cut off around it. The central one is v0, v2, v5, v7 (the corners of even
+    coordinate sum) in an even cube and v1, v3, v4, v6 in an odd one. The face diagonals of a
+    cube are the edges of its central tetrahedron, so neighbouring cubes only agree when the
+    choice **alternates** like a checkerboard: the parity of cell (i, j, k) is ``(i + j + k) % 2``.
+    Without that flip (``flip=False``, for teaching) two cubes cut their shared face along
+    different diagonals and the surface cracks open there.
+
+The tetra table (:func:`tetra_table`) is derived from the tetrahedron's geometry: for each of the
+16 configurations (bit n set when corner n is >= iso) the intersected edges are put in order
+around the direction from the below corners to the above ones, so every triangle is counter-
+clockwise seen from the higher values: the orientation of :func:`volvis_edu.marching_cubes`,
+with right-hand normals toward increasing values. Up to the tetrahedron's 24 symmetries and the
+complement there are two non-empty classes: one triangle (8 configurations), one quadrilateral
+(6 configurations).
+
+Shared vertices and ties follow marching cubes: each intersected cube edge or diagonal gets one
+vertex (linear interpolation, :func:`volvis_edu.cubes._kernels.edge_fraction`, the same function
+marching cubes uses), a corner equal to the iso-value counts as above, and no vertex comes closer
+than 1e-6 of its edge to a sample, so integer data at an integer iso-value gives no zero-area or
+duplicate triangles.
+"""
+
+from __future__ import annotations
+
+from contextlib import contextmanager
+from functools import cache
+from itertools import permutations
+from numbers import Real
+
+import numba
+import numpy as np
+
+from . import _fields_kernels
+from . import _tetrahedra_kernels as _k
+from ._validate import as_finite_scalar
+from .cubes._kernels import edge_fraction
+from .cubes.table import CORNERS
+from .fields import Volume, as_volume, gradient
+from .mesh import Mesh
+
+__all__ = [
+    "EDGE_TYPES",
+    "SPLITS",
+    "TET_EDGES",
+    "cell_edge_keys",
+    "cell_parity",
+    "cube_tetrahedra",
+    "fusion_error",
+    "marching_tetrahedra",
+    "tetra_case",
+    "tetra_table",
+    "tetra_triangles",
+]
+
+SPLITS = (5, 6)
+
+#: ``TET_EDGES[m]`` = the two corners (0..3) of edge m of a tetrahedron.
+TET_EDGES = np.array([[0, 1], [0, 2], [0, 3], [1, 2], [1, 3], [2, 3]], dtype=np.int64)
+
+#: The kinds of grid edge a tetrahedron edge can be, keyed by their lower sample (i, j, k):
+#: ``EDGE_TYPES[t] = (start offset, end offset)``. 0-2: the x-, y-, z-edge; 3-8: the two diagonals
+#: of the face square normal to x, y, z ("main" from its lowest corner to its highest, "anti"
+#: the other one); 9: the cube's main diagonal (6-split only).
+EDGE_TYPES = np.array(
+    [
+        [[0, 0, 0], [1, 0, 0]],
+        [[0, 0, 0], [0, 1, 0]],
+        [[0, 0, 0], [0, 0, 1]],
+        [[0, 0, 0], [0, 1, 1]],  # face normal to x, main
+        [[0, 1, 0], [0, 0, 1]],  # face normal to x, anti
+        [[0, 0, 0], [1, 0, 1]],  # face normal to y, main
+        [[1, 0, 0], [0, 0, 1]],  # face normal to y, anti
+        [[0, 0, 0], [1, 1, 0]],  # face normal to z, main
+        [[1, 0, 0], [0, 1, 0]],  # face normal to z, anti
+        [[0, 0, 0], [1, 1, 1]],  # main diagonal of the cube
+    ],
+    dtype=np.int64,
+)
+
+# Below this many samples the kernels run on one thread (starting a parallel region costs more).
+_PARALLEL_FROM = 1 << 18
+# Gradient samples held at once for the normals (a few x-slabs, never the whole field's gradient).
+_SLAB_SAMPLES = 1 << 21
+
+
+def _orientation(points) -> float:
+    p = np.asarray(points, dtype=np.float64)
+    return float(np.linalg.det(np.stack([p[1] - p[0], p[2] - p[0], p[3] - p[0]])))
+
+
+def _positive(tet) -> tuple[int, ...]:
+    """The tetrahedron's corners reordered (two swapped if needed) to positive orientation."""
+    tet = list(tet)
+    if _orientation(CORNERS[tet]) < 0:
+        tet[2], tet[3] = tet[3], tet[2]
+    return tuple(int(c) for c in tet)
+
+
+def _corner_number(xyz) -> int:
+    return int(np.flatnonzero((CORNERS == np.asarray(xyz)).all(axis=1))[0])
+
+
+def _as_split(split) -> int:
+    if isinstance(split, bool) or not isinstance(split, Real | np.integer) or split not in SPLITS:
+        raise ValueError(f"split must be 5 or 6 (tetrahedra per cube), got {split!r}")
+    return int(split)
+
+
+def _as_bool(value, name: str) -> bool:
+    if not isinstance(value, bool | np.bool_):
+        raise TypeError(f"{name} must be True or False, got {type(value).__name__}")
+    return bool(value)
+
+
+@cache
+def _cube_tetrahedra(split: int, parity: int) -> np.ndarray:
+    tets = []
+    if split == 6:
+        # One tetrahedron per monotone path from v0 to v6: step along axis a, then b, then c.
+        for a, b, _ in permutations(range(3)):
+            p1 = np.eye(3, dtype=np.int64)[a]
+            p2 = p1 + np.eye(3, dtype=np.int64)[b]
+            tets.append(_positive([0, _corner_number(p1), _corner_number(p2), 6]))
+    else:
+        # The corners of coordinate-sum parity `parity` are pairwise diagonal: the central
+        # tetrahedron. Each other corner with its three axis neighbours is a corner tetrahedron.
+        kept = [n for n in range(8) if CORNERS[n].sum() % 2 == parity]
+        tets.append(_positive(kept))
+        for n in range(8):
+            if n in kept:
+                continue
+            neighbours = [m for m in kept if np.abs(CORNERS[m] - CORNERS[n]).sum() == 1]
+            tets.append(_positive([n, *neighbours]))
+    out = np.array(tets, dtype=np.int64)
+    out.setflags(write=False)
+    return out
+
+
+def cube_tetrahedra(split: int = 6, parity: int = 0) -> np.ndarray:
+    """The tetrahedra a cube is cut into, as corner numbers (v0..v7 as in marching cubes).
+
+    Parameters
+    ----------
+    split : {5, 6}
+        6: six tetrahedra around the main diagonal v0-v6. 5: a central tetrahedron and four
+        corner ones.
+    parity : {0, 1}
+        For the 5-split: 0 puts the central tetrahedron on v0, v2, v5, v7 (the corners of even
+        coordinate sum), 1 on v1, v3, v4, v6. A cell (i, j, k) takes ``(i + j + k) % 2``
+        (:func:`cell_parity`) so that neighbouring cubes cut their shared face alike. The 6-split
+        ignores it.
+
+    Returns
+    -------
+    ndarray of int64, shape (split, 4)
+        One row per tetrahedron, its corners in positive orientation (read-only).
+
+    Examples
+    --------
+    >>> cube_tetrahedra(5, parity=0)[0]  # the central tetrahedron of an even cube
+    array([0, 2, 7, 5])
+    >>> cube_tetrahedra(6).shape
+    (6, 4)
+    """
+    split = _as_split(split)
+    if parity not in (0, 1) or isinstance(parity, bool):
+        raise ValueError(f"parity must be 0 or 1, got {parity!r}")
+    return _cube_tetrahedra(split, int(parity))
+
+
+def cell_parity(i: int, j: int, k: int) -> int:
+    """Which 5-split a cell takes: ``(i + j + k) % 2`` (the checkerboard of alternating flips).
+
+    Examples
+    --------
+    >>> cell_parity(0, 0, 0), cell_parity(1, 0, 0), cell_parity(1, 1, 0)
+    (0, 1, 0)
+    """
+    return int(i + j + k) % 2
+
+
+def _edge_key(a: int, b: int) -> tuple[int, int, int, int]:
+    """The grid edge from cube corner a to corner b as (di, dj, dk, type) of :data:`EDGE_TYPES`."""
+    pa, pb = CORNERS[a], CORNERS[b]
+    low = np.minimum(pa, pb)
+    for t, (start, end) in enumerate(EDGE_TYPES):
+        ends = {tuple(low + start), tuple(low + end)}
+        if ends == {tuple(pa), tuple(pb)}:
+            return (*(int(x) for x in low), t)
+    raise ValueError(f"corners {a} and {b} are not joined by a grid edge or diagonal")
+
+
+@cache
+def cell_edge_keys(split: int = 6, parity: int = 0) -> np.ndarray:
+    """For each tetrahedron of :func:`cube_tetrahedra` and each of its 6 edges: which grid edge
+    it is, as ``(di, dj, dk, type)`` relative to the cell's lower corner (see :data:`EDGE_TYPES`).
+
+    Two cells that share a face find the same keys for its diagonal exactly when they cut it
+    alike: this is how the kernels share one vertex per edge.
+
+    Examples
+    --------
+    >>> cell_edge_keys(6)[0, 2]  # edge v0-v6 of the first tetrahedron: the main diagonal
+    array([0, 0, 0, 9])
+    """
+    tets = cube_tetrahedra(split, parity)
+    keys = np.array([[_edge_key(tet[a], tet[b]) for a, b in TET_EDGES] for tet in tets], dtype=np.int64)
+    keys.setflags(write=False)
+    return keys
+
+
+# ---------------------------------------------------------------------------------------------
+# one tetrahedron
+# ---------------------------------------------------------------------------------------------
+
+#: The reference tetrahedron the table is derived on (positively oriented).
+_REFERENCE = np.array([[0.0, 0, 0], [1, 0, 0], [0, 1, 0], [0, 0, 1]])
+
+
+@cache
+def tetra_table() -> tuple[tuple[tuple[int, int, int], ...], ...]:
+    """The 16-entry triangle table of a positively oriented tetrahedron, built from its geometry.
+
+    Entry ``case`` (bit n set when corner n is above) lists triangles as triples of edge numbers
+    (:data:`TET_EDGES`). The intersected edges (one corner above, one below) are sorted by angle
+    around the direction from the below corners' centre to the above corners' centre, so each
+    triangle is counter-clockwise seen from the higher values; four edges make a quadrilateral,
+    cut into two triangles from its lowest-numbered edge.
+
+    Examples
+    --------
+    >>> tetra_table()[1]  # only corner 0 above: one triangle on the edges around it
+    ((0, 2, 1),)
+    >>> [len(t) for t in tetra_table()]
+    [0, 1, 1, 2, 1, 2, 2, 1, 1, 2, 2, 1, 2, 1, 1, 0]
+    """
+    table = []
+    for case in range(16):
+        above = [(case >> n) & 1 for n in range(4)]
+        crossed = [m for m, (a, b) in enumerate(TET_EDGES) if above[a] != above[b]]
+        if not crossed:
+            table.append(())
+            continue
+        up = _REFERENCE[[n for n in range(4) if above[n]]].mean(axis=0)
+        down = _REFERENCE[[n for n in range(4) if not above[n]]].mean(axis=0)
+        d = (up - down) / np.linalg.norm(up - down)
+        mids = np.array([_REFERENCE[TET_EDGES[m]].mean(axis=0) for m in crossed])
+        r = mids - mids.mean(axis=0)
+        u = r[0] - (r[0] @ d) * d
+        u /= np.linalg.norm(u)
+        w = np.cross(d, u)
+        # counter-clockwise around d (right-hand rule): the normal of the fan points along d
+        ring = [crossed[n] for n in np.argsort(np.arctan2(r @ w, r @ u))]
+        start = ring.index(min(ring))
+        ring = ring[start:] + ring[:start]
+        table.append(tuple((ring[0], ring[n], ring[n + 1]) for n in range(1, len(ring) - 1)))
+    return tuple(table)
+
+
+def tetra_case(values, iso) -> int:
+    """The configuration 0..15 of one tetrahedron: bit n set when ``values[n] >= iso``.
+
+    Examples
+    --------
+    >>> tetra_case([0.5, -1.0, 2.0, 0.0], 0.0)  # corners 0, 2 and 3 above (3 counts: ties are above)
+    13
+    """
+    v = _as_values(values)
+    iso = as_finite_scalar(iso, "iso")
+    return int(sum(1 << n for n in range(4) if v[n] >= iso))
+
+
+def _as_values(values) -> np.ndarray:
+    try:
+        v = np.asarray(values, dtype=np.float64)
+    except (TypeError, ValueError):
+        raise TypeError("values must be 4 numbers, one per corner of the tetrahedron") from None
+    if v.shape != (4,):
+        raise ValueError(f"values must have shape (4,) (one per corner), got {v.shape}")
+    if not np.isfinite(v).all():
+        raise ValueError("values must be finite")
+    return v
+
+
+def tetra_triangles(points, values, iso) -> np.ndarray:
+    """The piece of the surface ``f = iso`` inside one tetrahedron, as triangles of points.
+
+    Parameters
+    ----------
+    points : array_like (4, 3)
+        The corners of the tetrahedron (any orientation, not flat).
+    values : array_like (4,)
+        The field at the corners; inside, the field is the linear function through them.
+    iso : float
+
+    Returns
+    -------
+    ndarray of float64, shape (m, 3, 3)
+        m = 0, 1 or 2 triangles, each counter-clockwise seen from the higher values (its
+        right-hand normal points toward increasing f). Vertices by linear interpolation along the
+        edges, as in :func:`marching_tetrahedra`.
+
+    Examples
+    --------
+    >>> tet = [[0, 0, 0], [1, 0, 0], [0, 1, 0], [0, 0, 1]]
+    >>> tri = tetra_triangles(tet, [1.0, 0.0, 0.0, 0.0], 0.5)
+    >>> tri.shape, tri[0].tolist()
+    ((1, 3, 3), [[0.5, 0.0, 0.0], [0.0, 0.0, 0.5], [0.0, 0.5, 0.0]])
+    """
+    try:
+        p = np.asarray(points, dtype=np.float64)
+    except (TypeError, ValueError):
+        raise TypeError("points must be a (4, 3) array of numbers") from None
+    if p.shape != (4, 3):
+        raise ValueError(f"points must have shape (4, 3) (the corners of a tetrahedron), got {p.shape}")
+    if not np.isfinite(p).all():
+        raise ValueError("points must be finite")
+    v = _as_values(values)
+    iso = as_finite_scalar(iso, "iso")
+    volume = _orientation(p)
+    scale = max(float(np.abs(p - p[0]).max()), 1e-300) ** 3
+    if abs(volume) <= 1e-12 * scale:
+        raise ValueError("points are flat (coplanar): they do not span a tetrahedron")
+    out = []
+    for tri in tetra_table()[tetra_case(v, iso)]:
+        corners = []
+        for m in tri:
+            a, b = TET_EDGES[m]
+            corners.append(p[a] + edge_fraction(v[a], v[b], iso) * (p[b] - p[a]))
+        out.append(corners if volume > 0 else corners[::-1])  # the table is for positive orientation
+    return np.array(out, dtype=np.float64).reshape(-1, 3, 3)
+
+
+def fusion_error(p0, p1, v0, vm, v1, iso) -> float:
+    """What fusing an edge costs: the error metrics of multi-resolution tetrahedra (seed 003).
+
+    A fine level has samples ``v0`` at ``p0``, ``vm`` at the edge's midpoint and ``v1`` at
+    ``p1``; fusing drops the midpoint (the coarse level sees only ``v0`` and ``v1``). The
+    **geometric error** is the distance between the iso-point on the fine edge (linear on each
+    half) and the one on the coarse edge (linear on the whole). The **topological error**: when
+    the two levels cross the iso-value a different number of times (the fine edge twice, the
+    coarse one not at all), fusing would change the surface's topology; that costs ``inf``.
+
+    Parameters
+    ----------
+    p0, p1 : array_like (3,)
+        The ends of the edge.
+    v0, vm, v1 : float
+        The field at p0, at the midpoint (p0 + p1) / 2, and at p1.
+    iso : float
+
+    Returns
+    -------
+    float
+        0 where neither level crosses; the distance between the two iso-points where both cross
+        once; ``inf`` where only the fine level crosses (twice).
+
+    Examples
+    --------
+    >>> fusion_error([0, 0, 0], [2, 0, 0], -1.0, 0.5, 1.0, 0.0)  # fine x = 2/3, coarse x = 1
+    0.33333333333333337
+    >>> fusion_error([0, 0, 0], [2, 0, 0], -1.0, 0.0, 1.0, 0.5)  # the midpoint is linear: no error
+    0.0
+    >>> fusion_error([0, 0, 0], [2, 0, 0], 1.0, -1.0, 1.0, 0.0)  # a dent the coarse level misses
+    inf
+    """
+    a, b = (np.asarray(p, dtype=np.float64) for p in (p0, p1))
+    if a.shape != (3,) or b.shape != (3,):
+        raise ValueError(f"p0 and p1 must be points (3 numbers each), got shapes {a.shape} and {b.shape}")
+    v0, vm, v1, iso = (
+        as_finite_scalar(v, name) for v, name in ((v0, "v0"), (vm, "vm"), (v1, "v1"), (iso, "iso"))
+    )
+    mid = (a + b) / 2
+    above0, above_m, above1 = v0 >= iso, vm >= iso, v1 >= iso
+    if above0 == above1:
+        # the coarse edge is not crossed; the fine one twice (vm on the other side) or not at all
+        return 0.0 if above_m == above0 else float("inf")
+    coarse = a + edge_fraction(v0, v1, iso) * (b - a)
+    if above0 != above_m:
+        fine = a + edge_fraction(v0, vm, iso) * (mid - a)
+    else:
+        fine = mid + edge_fraction(vm, v1, iso) * (b - mid)
+    return float(np.linalg.norm(fine - coarse))
+
+
+# ---------------------------------------------------------------------------------------------
+# the march
+# ---------------------------------------------------------------------------------------------
+
+
+@cache
+def _cell_tables(split: int, flip: bool):
+    """The tetra table expanded to the cube, as the kernels read it: ``(mode, start, keys)``.
+
+    For cell parity P and cube configuration c (bit n: corner v_n above), the triangles of all
+    the cell's tetrahedra are ``keys[start[P, c]:start[P, c + 1]]``, each corner given as the
+    key (di, dj, dk, type) of its grid edge (:func:`cell_edge_keys`).
+    """
+    mode = 0 if split == 6 else (1 if flip else 2)
+    table = tetra_table()
+    start = np.zeros((2, 257), dtype=np.int64)
+    keys = []
+    for parity in (0, 1):
+        p = parity if mode == 1 else 0
+        tets, tet_keys = cube_tetrahedra(split, p), cell_edge_keys(split, p)
+        for config in range(256):
+            start[parity, config] = len(keys)
+            for tet, edge_keys in zip(tets, tet_keys, strict=True):
+                case = sum(((config >> int(tet[n])) & 1) << n for n in range(4))
+                keys.extend(edge_keys[list(tri)] for tri in table[case])
+        start[parity, 256] = len(keys)
+    return mode, start, np.ascontiguousarray(np.array(keys, dtype=np.int64).reshape(-1, 3, 4))
+
+
+@contextmanager
+def _threads_for(n_samples: int):
+    if n_samples >= _PARALLEL_FROM:
+        yield
+        return
+    before = numba.get_num_threads()
+    numba.set_num_threads(1)
+    try:
+        yield
+    finally:
+        numba.set_num_threads(before)
+
+
+def _isos(iso):
+    if isinstance(iso, Real | np.number) or (isinstance(iso, np.ndarray) and iso.ndim == 0):
+        return [as_finite_scalar(iso, "iso")], True
+    try:
+        values = list(iso)
+    except TypeError:
+        raise TypeError(f"iso must be a number or a sequence of numbers, got {type(iso).__name__}") from None
+    if not values:
+        raise ValueError("iso is an empty sequence; give at least one iso-value")
+    return [as_finite_scalar(v, f"iso[{n}]") for n, v in enumerate(values)], False
+
+
+def _chunks(n_planes: int, n_chunks: int) -> np.ndarray:
+    """Plane boundaries of the slabs the kernels run in parallel (the result does not depend on them)."""
+    return np.unique(np.linspace(0, n_planes, min(n_planes, n_chunks) + 1).astype(np.int64))
+
+
+def _extract(vol: Volume, iso: float, split: int, flip: bool):
+    """Vertices, faces and the first vertex of every x-plane (vertices are grouped by plane)."""
+    data = vol.data
+    nx, ny, _ = data.shape
+    mode, cell_start, cell_keys = _cell_tables(split, flip)
+    chunks = _chunks(nx, 4 * numba.get_num_threads())
+    plane_vertices = np.zeros(nx, dtype=np.int64)
+    row_triangles = np.zeros((nx, ny), dtype=np.int64)
+    _k.count_kernel(
+        data,
+        iso,
+        chunks,
+        mode,
+        EDGE_TYPES,
+        cell_start,
+        vol.origin,
+        vol.spacing,
+        plane_vertices,
+        row_triangles,
+    )
+    vert_first = np.concatenate([[0], np.cumsum(plane_vertices)]).astype(np.int64)
+    tri_first = np.concatenate([[0], np.cumsum(row_triangles.sum(axis=1))]).astype(np.int64)
+    n_vertices, n_triangles = int(vert_first[-1]), int(tri_first[-1])
+    verts = np.empty((n_vertices, 3), dtype=np.float32)
+    faces = np.empty((n_triangles, 3), dtype=np.int32 if n_vertices < 2**31 else np.int64)
+    if n_triangles:
+        _k.emit_kernel(
+            data, iso, chunks, mode, EDGE_TYPES, cell_start, cell_keys,
+            vert_first, tri_first, row_triangles, vol.origin, vol.spacing, verts, faces,
+        )  # fmt: skip
+    return verts, faces, vert_first
+
+
+def _gradient_normals(vol: Volume, verts: np.ndarray, vert_first: np.ndarray) -> np.ndarray:
+    """The central-difference gradient (:func:`volvis_edu.gradient`), trilinearly interpolated at
+    each vertex, one slab of x-planes at a time (with one plane more on each side, so that the
+    samples used get true central differences)."""
+    data = vol.data
+    nx, ny, nz = data.shape
+    normals = np.zeros((len(verts), 3), dtype=np.float32)
+    step = max(1, _SLAB_SAMPLES // (ny * nz))
+    upper = np.array([nx - 1, ny - 1, nz - 1], dtype=np.float64)
+    for a in range(0, nx, step):
+        b = min(a + step, nx)
+        s, e = vert_first[a], vert_first[b]
+        if s == e:
+            continue
+        lo, hi = max(a - 1, 0), min(b + 2, nx)
+        # fractional grid indices, relative to plane lo (clamped: float32 rounding may put a
+        # vertex a hair outside the grid)
+        idx = verts[s:e].astype(np.float64)
+        idx -= vol.origin
+        idx /= vol.spacing
+        idx[:, 0] -= lo
+        np.clip(idx, 0.0, upper - [lo, 0, 0], out=idx)
+        np.minimum(idx[:, 0], hi - 1 - lo, out=idx[:, 0])
+        grad = gradient(Volume(data[lo:hi], spacing=vol.spacing))
+        component = np.empty(e - s)
+        for axis in range(3):
+            _fields_kernels.trilinear_kernel(grad[..., axis], idx, 0.0, component)
+            normals[s:e, axis] = component
+    length = np.sqrt(np.einsum("ij,ij->i", normals, normals))[:, None]
+    np.divide(normals, length, out=normals, where=length > 0)
+    return normals
+
+
+def marching_tetrahedra(
+    volume, iso, *, split: int = 6, normals: bool = True, flip: bool = True, spacing=None, origin=None
+):
+    """Extract the isosurface ``f = iso`` by cutting every cell into tetrahedra.
+
+    Parameters
+    ----------
+    volume : Volume or array_like (nx, ny, nz)
+        The sampled field. A plain array is taken with ``spacing`` and ``origin`` (default 1 and 0).
+    iso : float or sequence of float
+        The iso-value; a sequence gives one mesh per value.
+    split : {6, 5}, optional
+        Tetrahedra per cube (see the module docstring). Default 6.
+    normals : bool, optional
+        Vertex normals from the trilinearly interpolated central-difference gradient (unit
+        length, toward higher values), as in :func:`volvis_edu.marching_cubes`. Default True.
+    flip : bool, optional
+        5-split only: alternate the split from cell to cell (checkerboard) so that neighbouring
+        cubes cut their shared face along the same diagonal. ``False`` exists to show the cracks
+        that appear without it (lesson 06); the 6-split needs no flip and ignores it.
+    spacing, origin : float or sequence of 3 floats, optional
+        Grid geometry for a plain array (not allowed with a Volume, which carries its own).
+
+    Returns
+    -------
+    Mesh or list of Mesh
+        Vertices in world coordinates (float32), one per intersected cube edge or diagonal;
+        triangles (int32) counter-clockwise seen from the higher values. An iso-value outside the
+        data's range gives an empty mesh.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> x, y, z = np.meshgrid(*[np.linspace(-1, 1, 21)] * 3, indexing="ij")
+    >>> ball = np.sqrt(x**2 + y**2 + z**2)
+    >>> mesh = marching_tetrahedra(ball, 0.6, spacing=0.1, origin=-1)
+    >>> report = mesh.check()
+    >>> report.closed, report.euler_characteristic, round(report.volume, 2)  # 4/3 pi 0.6^3 = 0.905
+    (True, 2, 0.89)
+    >>> [m.n_faces for m in marching_tetrahedra(ball, [0.3, 0.6], split=5, normals=False)]
+    [776, 3172]
+    """
+    vol = as_volume(volume, ndim=3, spacing=spacing, origin=origin)
+    split = _as_split(split)
+    normals = _as_bool(normals, "normals")
+    flip = _as_bool(flip, "flip")
+    isos, single = _isos(iso)
+    meshes = []
+    with _threads_for(vol.data.size):
+        for value in isos:
+            verts, faces, vert_first = _extract(vol, value, split, flip)
+            nrm = _gradient_normals(vol, verts, vert_first) if normals else None
+            mesh = Mesh._trusted(verts, faces, nrm)
+            if nrm is not None:
+                # where the gradient vanishes (a flat spot exactly at a tie): the faces' normals
+                flat = ~nrm.any(axis=1)
+                if flat.any():
+                    nrm[flat] = mesh.vertex_normals_from_faces()[flat]
+            meshes.append(mesh)
+    return meshes[0] if single else meshes
