@@ -3,15 +3,12 @@ mistake, written as a student would write it, loses points and gets its hint; st
 
 import pytest
 
-from volvis_edu._paths import lessons_dir, solutions_dir
-from volvis_edu.grading.grader import grade_all, write_report
-from volvis_edu.grading.testing import judge_source as _judge
-
-
-def judge_source(exercise_id: str, source: str):
-    score, hints, _ = _judge(exercise_id, source)
-    return score, hints
-
+from volvis_edu.grading.testing import (
+    assert_caught,
+    assert_passes,
+    assert_solution_full_and_stub_zero,
+    mistake_cases,
+)
 
 CORRECT_TETS = """
 CORNER = [(0, 0, 0), (1, 0, 0), (1, 1, 0), (0, 1, 0), (0, 0, 1), (1, 0, 1), (1, 1, 1), (0, 1, 1)]
@@ -188,23 +185,13 @@ CATALOGUE = {
     ],
 )
 def test_a_correct_independent_implementation_passes_everything(exercise_id, source):
-    score, hints = judge_source(exercise_id, "import math\n" + source)
-    assert score == 1.0 and not hints, hints
+    assert_passes(exercise_id, "import math\n" + source)
 
 
-@pytest.mark.parametrize(("exercise_id", "name"), [(e, n) for e, cat in CATALOGUE.items() for n in cat])
-def test_typical_mistakes_lose_points_with_the_matching_hint(exercise_id, name):
-    source, hint_words = CATALOGUE[exercise_id][name]
-    score, hints = judge_source(exercise_id, "import math\n" + source)
-    assert score < 1.0, f"{name}: the wrong implementation got full marks"
-    assert any(words in h for h in hints for words in hint_words.split("|")), (
-        f"{name}: hints given were {hints}"
-    )
+@pytest.mark.parametrize(("exercise_id", "name", "source", "hint_words"), mistake_cases(CATALOGUE))
+def test_typical_mistakes_lose_points_with_the_matching_hint(exercise_id, name, source, hint_words):
+    assert_caught(exercise_id, "import math\n" + source, tuple(hint_words.split("|")), name=name)
 
 
-def test_solutions_get_full_marks_and_stubs_zero():
-    (solved,) = grade_all(sorted(solutions_dir().glob("06_*.ipynb")), seed="class-secret", progress=False)
-    assert solved["score"] == solved["max_score"] == 10, write_report([solved], "text")
-    (stub,) = grade_all(sorted(lessons_dir().glob("06_*.ipynb")), progress=False)
-    assert stub["score"] == 0 and stub["max_score"] == 10
-    assert {c["status"] for e in stub["exercises"] for c in e["cases"]} == {"not_implemented"}
+def test_the_solution_scores_full_marks_and_the_stub_zero():
+    assert_solution_full_and_stub_zero("06", 10)

@@ -50,12 +50,19 @@ def assert_passes(exercise_id: str, source: str, *, seed: int | None = 2024) -> 
     return outcomes
 
 
-def assert_caught(exercise_id: str, source: str, hint_words: str, *, name: str = "") -> set[str]:
-    """Assert that ``source`` (a typical mistake) loses points and one of its hints has ``hint_words``."""
+def assert_caught(exercise_id: str, source: str, hint_words, *, name: str = "") -> set[str]:
+    """Assert that ``source`` (a typical mistake) loses points and gets the right hint.
+
+    ``hint_words``: words one of the hints must contain, or a tuple of alternatives (a mistake
+    that shows up as either of two symptoms, depending on the case).
+    """
+    alternatives = (hint_words,) if isinstance(hint_words, str) else tuple(hint_words)
     score, hints, _ = judge_source(exercise_id, source)
     label = f"{exercise_id} {name}".strip()
     assert score < 1.0, f"{label}: the wrong implementation got full marks"
-    assert any(hint_words in h for h in hints), f"{label}: expected a hint with {hint_words!r}, got {hints}"
+    assert any(words in h for h in hints for words in alternatives), (
+        f"{label}: expected a hint with one of {alternatives}, got {hints}"
+    )
     return hints
 
 
