@@ -1,6 +1,7 @@
 """Signed distance fields by fast marching: kernels against plain-Python references of the same
-algorithms, accuracy against analytic distances (with observed orders of convergence), the
-properties that are the truth (|grad d| = 1, the sign), and bad input naming the argument."""
+algorithms, accuracy against analytic distances (with observed orders of convergence) and
+against scikit-fmm at the same order, the properties that are the truth (|grad d| = 1, the sign,
+symmetry), and bad input naming the argument."""
 
 import heapq
 import itertools
@@ -8,7 +9,7 @@ import math
 
 import numpy as np
 import pytest
-from hypothesis import given, settings
+from hypothesis import assume, given, settings
 from hypothesis import strategies as st
 
 import datasets_gen
@@ -44,11 +45,13 @@ def reference_upwind(terms, rhs):
 
 
 def reference_fast_march(
-    initial, spacing, order=1, side=None, speed=None, update="eikonal", neighbours="face"
+    initial, spacing, order=1, side=None, speed=None, update="eikonal", neighbours="face", side_is_sign=False
 ):
     """Fast marching with heapq and lazy deletion, on dicts of grid indices: the same algorithm
-    as the kernel (KNOWN start values frozen, upwind update from KNOWN neighbours, second-order
-    stencil only on one side of the interface), written independently of it."""
+    as the kernel (KNOWN start values frozen, upwind update from KNOWN neighbours; second order:
+    a far sample where ``side`` differs is skipped, or, with ``side_is_sign``, taken as -T, and
+    accepting p revisits the TRIAL sample two steps beyond a KNOWN neighbour), written
+    independently of it."""
     initial = np.asarray(initial, dtype=float)
     shape = initial.shape
     ndim = initial.ndim
@@ -76,14 +79,12 @@ def reference_fast_march(
             h = spacing[b]
             term = (t1, 1 / h**2)
             q2 = shift(q, b, 2 * d)
-            if (
-                order == 2
-                and inside(q2)
-                and q2 in known
-                and T[q2] <= t1
-                and (side is None or side[q2] == side[q])
-            ):
-                term = ((4 * t1 - T[q2]) / 3, 9 / (4 * h**2))
+            if order == 2 and inside(q2) and q2 in known:
+                t2 = T[q2]
+                if side is not None and side[q2] != side[q]:
+                    t2 = -t2 if side_is_sign else math.inf  # across the kink: signed, or not at all
+                if t2 <= t1:
+                    term = ((4 * t1 - t2) / 3, 9 / (4 * h**2))
             terms.append(term)
         return reference_upwind(terms, 1 / F(q) ** 2)
 
@@ -99,6 +100,11 @@ def reference_fast_march(
     def relax(p):
         for o in steps:
             q = tuple(c + d for c, d in zip(p, o, strict=True))
+            if inside(q) and q in known and update == "eikonal" and order == 2:
+                # p is the far sample of the second-order stencil of the sample beyond q
+                q = tuple(c + d for c, d in zip(q, o, strict=True))
+                if not inside(q) or q in known or T[q] == math.inf:
+                    continue  # only a TRIAL sample is revisited
             if not inside(q) or q in known:
                 continue
             if update == "dijkstra":
@@ -206,6 +212,16 @@ C2, C3 = (0.013, -0.021), (0.013, -0.021, 0.007)
 SHAPES = {
     # name: (ndim, phi given to signed_distance, exact signed distance)
     "circle": (2, lambda G: ball(G, C2, 0.6), lambda G: ball(G, C2, 0.6)),
+    "two circles": (
+        2,
+        lambda G: np.minimum(ball(G, (-0.25, 0.02), 0.45), ball(G, (0.3, 0.05), 0.35)),
+        lambda G: two_ball_union(G, (-0.25, 0.02), 0.45, (0.3, 0.05), 0.35),
+    ),
+    "rectangle": (
+        2,
+        lambda G: box(G, (0.02, -0.03), (0.5, 0.35)),
+        lambda G: box(G, (0.02, -0.03), (0.5, 0.35)),
+    ),
     "sphere": (3, lambda G: ball(G, C3, 0.6), lambda G: ball(G, C3, 0.6)),
     "two spheres": (
         3,
@@ -345,26 +361,64 @@ def test_variable_speed_matches_the_reference():
 
 
 @pytest.mark.parametrize("order", [1, 2])
-def test_signed_distance_march_matches_the_reference_with_the_side_rule(order):
+@pytest.mark.parametrize(
+    ("n", "ndim", "shape"),
+    [
+        (13, 2, lambda G: np.minimum(ball(G, (-0.3, 0.1), 0.35), ball(G, (0.35, -0.2), 0.3))),
+        # flat faces: fronts parallel to a grid line give exact ties in the heap
+        (15, 2, lambda G: box(G, (0.02, -0.03), (0.5, 0.35))),
+        (9, 3, lambda G: box(G, (0.02, -0.03, 0.01), (0.5, 0.35, 0.4))),
+    ],
+)
+def test_signed_distance_march_matches_the_reference_with_the_side_rule(n, ndim, shape, order):
     """The whole of signed_distance: initial band, one march on both sides, sign."""
-    G, h = grid(13, 2)
-    phi = np.minimum(ball(G, (-0.3, 0.1), 0.35), ball(G, (0.35, -0.2), 0.3))
-    band = reference_initial_band(phi, (h, h))
+    G, h = grid(n, ndim)
+    phi = shape(G)
+    band = reference_initial_band(phi, (h,) * ndim)
     inside = phi < 0
-    ref = reference_fast_march(band, (h, h), order, side=inside)
+    ref = reference_fast_march(band, (h,) * ndim, order, side=inside, side_is_sign=True)
     np.testing.assert_allclose(
         signed_distance(phi, spacing=h, order=order), np.where(inside, -ref, ref), rtol=1e-12
     )
 
 
-def test_the_side_rule_matters_for_second_order():
-    """Without it the second-order stencil would take an inside value as if it were outside."""
-    G, h = grid(13, 2)
-    phi = ball(G, (0.04, -0.03), 0.45)
-    band = reference_initial_band(phi, (h, h))
-    across = reference_fast_march(band, (h, h), 2, side=None)
-    ours = np.abs(signed_distance(phi, spacing=h, order=2))
-    assert np.abs(ours - across).max() > 1e-6
+def test_across_the_interface_the_second_order_stencil_takes_the_signed_value():
+    """The unsigned distance has a kink at the surface, the signed one does not: with the far
+    sample's sign (-T over there) the one-sided difference is that of a smooth function, and it
+    beats both leaving the far sample out (first order there) and using its unsigned value."""
+    G, h = grid(25, 2)
+    exact = ball(G, (0.04, -0.03), 0.55)
+    band, inside, near = reference_initial_band(exact, (h, h)), exact < 0, np.abs(exact) < 5 * h
+    err = {}
+    for name, kw in {
+        "unsigned": {"side": None},
+        "left out": {"side": inside},
+        "signed": {"side": inside, "side_is_sign": True},
+    }.items():
+        T = reference_fast_march(band, (h, h), 2, **kw)
+        e = np.abs(np.where(inside, -T, T) - exact)
+        err[name] = (e[near].max(), e[near].mean())
+    ours = signed_distance(exact, spacing=h, order=2)
+    assert np.abs(ours - exact)[near].max() == pytest.approx(err["signed"][0], rel=1e-9)
+    # measured (band max / h, band mean / h): 0.29, 0.069 | 0.13, 0.025 | 0.078, 0.015
+    for k in (0, 1):
+        assert err["signed"][k] < 0.7 * err["left out"][k] < 0.7 * err["unsigned"][k]
+
+
+def test_a_symmetric_shape_gets_a_symmetric_field():
+    """A box centred on the grid: its faces make fronts parallel to the grid lines, so the heap
+    holds many exactly equal values. Accepting one may make it the far sample of another's
+    second-order stencil; without revisiting that sample the result depends on which tie the
+    heap hands out first, and mirror images differ (by up to 0.2 h before that was done)."""
+    for n, ndim in ((65, 2), (33, 3)):
+        h = 2.0 / (n - 1)
+        axis = (np.arange(n) - (n - 1) / 2) * h  # exactly antisymmetric
+        G = np.meshgrid(*[axis] * ndim, indexing="ij")
+        phi = box(G, (0.0,) * ndim, (0.5, 0.35, 0.4)[:ndim])
+        for order in (1, 2):
+            d = signed_distance(phi, spacing=h, order=order)
+            for a in range(ndim):
+                np.testing.assert_allclose(d, np.flip(d, axis=a), rtol=0, atol=1e-9 * h)
 
 
 def test_initial_band_matches_the_numpy_reference():
@@ -437,7 +491,8 @@ def test_the_slide_is_8_neighbour_dijkstra_with_diagonal_sqrt2():
     np.testing.assert_array_equal(
         np.round(np.where(np.isnan(trial), np.where(known, 0, np.inf), trial), 1), ex.initial
     )
-    # and it is not the Euclidean distance: pixel (4, 2) is sqrt(5) from (2, 3), the slide says 2.4 = 1 + sqrt(2)
+    # and it is not the Euclidean distance: pixel (4, 2) is sqrt(5) from (2, 3), the slide says
+    # 2.4 = 1 + sqrt(2)
     assert T[4, 2] == pytest.approx(1 + math.sqrt(2)) and ex.exact[4, 2] == pytest.approx(math.sqrt(5))
 
 
@@ -510,7 +565,10 @@ def test_circle_errors_are_small_and_second_order_is_better():
     first = errors("circle", 129, 1)
     second = errors("circle", 129, 2)
     h = first["h"]
-    assert first["band max"] < 0.06 * h and second["band max"] < 0.02 * h  # sub-cell, not staircase
+    assert first["band max"] < 0.06 * h  # sub-cell start values, not a staircase
+    # measured 0.0083 h; 0.016 h while the second-order stencil left out a far sample across the
+    # circle instead of taking it with its sign
+    assert second["band max"] < 0.012 * h
     assert second["mean"] < first["mean"] / 10 and second["max"] < first["max"] / 2
 
 
@@ -538,6 +596,107 @@ def test_two_sphere_union_inside_is_not_min_of_distances():
     inside = exact < -4 * h
     assert np.abs(phi - exact)[inside].max() > 0.05  # the input is off by a lot inside
     assert np.abs(d - exact)[inside].max() < 0.6 * h
+
+
+# ---------------------------------------------------------------------------------------------
+# Against scikit-fmm (Sethian's method in C++, a dev dependency): error no larger, same order
+# ---------------------------------------------------------------------------------------------
+
+MEASURES = ("band max", "band mean", "max", "mean")
+
+
+def skfmm_errors(name, n, order):
+    skfmm = pytest.importorskip("skfmm")
+    ndim, phi_f, exact_f = SHAPES[name]
+    G, h = grid(n, ndim)
+    exact = exact_f(G)
+    err = np.abs(skfmm.distance(phi_f(G), dx=float(h), order=order) - exact)
+    band = np.abs(exact) < 5 * h
+    return {"band max": err[band].max(), "band mean": err[band].mean(), "max": err.max(), "mean": err.mean()}
+
+
+def skfmm_start_values(phi, h):
+    """scikit-fmm's start values, as its documentation of the method describes them: per axis
+    the distance d_a to the nearer linearly interpolated crossing, then 1/d^2 = sum 1/d_a^2 over
+    the crossing axes only (the others are left out, as if the gradient had no part there)."""
+    inv = np.zeros(phi.shape)
+    for a in range(phi.ndim):
+        v = np.moveaxis(phi, a, 0)
+        d = np.full(v.shape, np.inf)
+        for src, dst in ((np.s_[1:], np.s_[:-1]), (np.s_[:-1], np.s_[1:])):
+            nb = np.full(v.shape, np.nan)
+            nb[dst] = v[src]
+            with np.errstate(invalid="ignore", divide="ignore"):
+                d = np.minimum(d, np.where(v * nb < 0, h * v / (v - nb), np.inf))
+        inv += np.moveaxis(1 / d**2, 0, a)
+    with np.errstate(divide="ignore"):
+        return np.where(inv > 0, 1 / np.sqrt(inv), np.inf)
+
+
+@pytest.mark.parametrize(
+    ("name", "n"),
+    [
+        ("circle", 129),
+        ("two circles", 129),
+        ("rectangle", 129),
+        ("sphere", 49),
+        ("two spheres", 49),
+        ("box", 49),
+    ],
+)
+def test_error_is_no_larger_than_scikit_fmms_at_the_same_order(name, n):
+    """Max and mean, in the band |d| < 5h and over the whole grid, orders 1 and 2. Corners (the
+    rectangle and the box) were the hard case: ties in the heap and the second-order stencil
+    next to the surface decide there. The one exception, order 1's whole-grid max on curved
+    shapes, has its own test below."""
+    curved = name not in ("rectangle", "box")
+    for order in (1, 2):
+        ours, theirs = errors(name, n, order), skfmm_errors(name, n, order)
+        for measure in MEASURES:
+            if order == 1 and measure == "max" and curved:
+                continue
+            # equal where both take the same stencils (corners, order 1 on flat faces): allow round-off
+            assert ours[measure] <= theirs[measure] * (1 + 1e-9), (order, measure, ours, theirs)
+        if curved and name in ("circle", "sphere"):
+            # near a smooth surface the sub-cell start values pay off
+            assert ours["band max"] < (0.7 if order == 1 else 0.2) * theirs["band max"]
+            assert ours["band mean"] < (0.8 if order == 1 else 0.2) * theirs["band mean"]
+
+
+def test_order_one_differs_from_scikit_fmm_only_in_its_start_values():
+    """The one measure where scikit-fmm is ahead: order 1's whole-grid max on a curved shape,
+    by about 2% (3% on a sphere). Inside a convex shape the first-order march underestimates
+    |d| (its one-sided differences overestimate the slope of a concave T), most at the centre.
+    scikit-fmm's start values are too large by up to ~0.3 h, which offsets part of that. Our
+    start values are as good as the exact ones: with those the march's error is the same."""
+    skfmm = pytest.importorskip("skfmm")
+    G, h = grid(129, 2)
+    exact = ball(G, C2, 0.6)
+    inside = exact < 0
+    ours_start = initial_band(exact, spacing=h)
+    start = np.isfinite(ours_start)
+    their_start = skfmm_start_values(exact, h)
+    np.testing.assert_array_equal(np.isfinite(their_start), start)
+
+    def march(values):
+        T = fast_march(np.where(start, values, np.inf), spacing=h, order=1)
+        return np.where(inside, -T, T)
+
+    theirs = skfmm.distance(exact, dx=float(h), order=1)
+    np.testing.assert_allclose(march(their_start), theirs, rtol=0, atol=1e-12)  # the same march
+    ours = signed_distance(exact, spacing=h, order=1)
+    np.testing.assert_array_equal(march(ours_start), ours)
+    bias = (their_start - np.abs(exact))[start]
+    assert np.abs(ours_start - np.abs(exact))[start].max() < 0.02 * h  # measured 0.007 h
+    assert bias.max() > 0.2 * h and bias.mean() > 0.01 * h  # too large: measured 0.24 h, 0.023 h
+
+    def worst(d):
+        return np.abs(d - exact).max()
+
+    assert worst(march(np.abs(exact))) == pytest.approx(worst(ours), rel=1e-3)
+    at = np.unravel_index(np.abs(ours - exact).argmax(), exact.shape)
+    assert exact[at] < -0.55 and abs(ours[at]) < abs(exact[at])  # near the centre, too small
+    assert worst(ours) < 1.05 * worst(theirs)
 
 
 # ---------------------------------------------------------------------------------------------
@@ -583,10 +742,44 @@ discs = st.lists(
 )
 
 
+def without_contained(shapes):
+    """The balls that are not inside another one (those change nothing), duplicates dropped."""
+    shapes = list(dict.fromkeys(shapes))
+    return [
+        s
+        for i, s in enumerate(shapes)
+        if not any(
+            math.dist(s[:-1], o[:-1]) + s[-1] <= o[-1] and (s[-1] < o[-1] or j < i)
+            for j, o in enumerate(shapes)
+            if j != i
+        )
+    ]
+
+
+def grid_resolves(shapes, n):
+    """Whether n x n samples of [-1, 1]^2 see the union of discs as it is: no two circles within
+    two samples of touching (a neck or a crease thinner than the grid), and the same number of
+    inside and outside pieces as on a grid eight times finer (no hole that falls between samples)."""
+    from scipy import ndimage
+
+    h = 2 / (n - 1)
+    for (ax, ay, ar), (bx, by, br) in itertools.combinations(shapes, 2):
+        L = math.hypot(bx - ax, by - ay)
+        if abs(L - (ar + br)) < 2 * h or abs(L - abs(ar - br)) < 2 * h:
+            return False
+    counts = []
+    for m in (n, 8 * (n - 1) + 1):
+        G, _ = grid(m, 2)
+        inside = np.min([ball(G, (cx, cy), r) for cx, cy, r in shapes], axis=0) < 0
+        counts.append((ndimage.label(inside)[1], ndimage.label(~inside)[1]))
+    return counts[0] == counts[1]
+
+
 @settings(max_examples=12, deadline=None)
 @given(discs)
 def test_gradient_magnitude_is_one_away_from_the_medial_axis(shapes):
-    shapes = list(dict.fromkeys(shapes))
+    shapes = without_contained(shapes)
+    assume(grid_resolves(shapes, 49))  # the march can only know the shape the samples show
     G, h = grid(49, 2)
     phi = np.min([ball(G, (cx, cy), r) for cx, cy, r in shapes], axis=0)
     exact = union_of_discs_exact(G, shapes)
@@ -618,6 +811,7 @@ balls = st.lists(
 @settings(max_examples=8, deadline=None)
 @given(balls)
 def test_gradient_magnitude_is_one_outside_random_balls_in_3d(shapes):
+    shapes = without_contained(shapes)  # a ball inside another: every sample "on the medial surface"
     G, h = grid(25, 3)
     each = np.stack([ball(G, (cx, cy, cz), r) for cx, cy, cz, r in shapes])
     phi = each.min(axis=0)  # outside a union the distance is exactly the smallest one
@@ -627,7 +821,7 @@ def test_gradient_magnitude_is_one_outside_random_balls_in_3d(shapes):
     second = np.sort(each, axis=0)[1] if len(shapes) > 1 else np.full(phi.shape, np.inf)
     away = (phi > 2 * h) & (second - phi > 3 * h)  # outside, one nearest ball, off the medial surface
     away[[0, -1]] = away[:, [0, -1]] = away[:, :, [0, -1]] = False
-    assert away.sum() > 100
+    assume(away.sum() > 100)  # balls closer than 3h leave no sample that far from the medial surface
     assert np.abs(grad[away] - 1).max() < 0.1 and np.abs(grad[away] - 1).mean() < 0.01
     assert np.abs(d - phi)[away].max() < 0.5 * h
 
@@ -745,22 +939,36 @@ def test_bad_input_names_the_argument(call, error, words):
 
 
 def test_benchmark_cases_run_and_report_accuracy(capsys):
+    from benchmarks import cases_distance as cd
     from benchmarks import runner
 
     runner.load_cases()
     names = [n for n in runner.CASES if n.startswith(("distance2d", "distance3d"))]
-    assert len(names) == 6
+    assert len(names) == 14  # 3 shapes x 2 orders x 2D/3D, and the two EDT cases
     for name in names:
         rows = runner.run_case(runner.CASES[name], "tiny", 1)
         assert rows[0]["contender"].startswith("volvis_edu") and rows[0]["ratio"] == 1.0
         assert all(r["seconds"] is None or r["seconds"] > 0 for r in rows)
     err = capsys.readouterr().err
-    assert err.count("accuracy, circle 64^2") == 3 and err.count("accuracy, sphere 24^3") == 3
-    assert "band max" in err and "whole mean" in err
+    for label in ("circle 64^2", "two-circle union 64^2", "rectangle 64^2"):
+        assert err.count(f"accuracy, {label}, order") == 2, label
+    for label in ("sphere 24^3", "two-sphere union 24^3", "box 24^3"):
+        assert err.count(f"accuracy, {label}, order") == 2, label
+    assert err.count("accuracy, circle 64^2 mask") == 1 and err.count("accuracy, sphere 24^3 mask") == 1
+    assert "band max" in err and "whole mean" in err and err.count("ours / scikit-fmm") == 12
+    # the benchmark's analytic distances agree with the ones here (written separately)
+    for (ndim, n), pairs in {
+        (2, 64): {"ball": "circle", "union": "two circles", "box": "rectangle"},
+        (3, 24): {"ball": "sphere", "union": "two spheres", "box": "box"},
+    }.items():
+        G, h = grid(n, ndim)
+        for shape, ours in pairs.items():
+            phi, exact, hb = cd._input(shape, n, ndim)
+            assert hb == pytest.approx(h)
+            np.testing.assert_allclose(exact, SHAPES[ours][2](G), rtol=0, atol=1e-12)
+            np.testing.assert_allclose(phi, SHAPES[ours][1](G), rtol=0, atol=1e-12)
     # every contender answers the same question: the signed distance (a mask's within h)
-    from benchmarks import cases_distance as cd
-
-    exact, h = cd._input(64, 2)
-    for contenders, bound in ((cd._fmm(exact, h, 2), 0.3 * h), (cd._edt(exact, h), 0.75 * h)):
+    phi, exact, h = cd._input("ball", 64, 2)
+    for contenders, bound in ((cd._fmm(phi, h, 2), 0.3 * h), (cd._edt(phi, h), 0.75 * h)):
         for name, fn in contenders.items():
             assert np.abs(fn() - exact).max() < bound, name

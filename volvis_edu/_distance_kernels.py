@@ -152,6 +152,7 @@ def march_kernel(
     spacing,
     order,
     side,
+    side_is_sign,
     speed,
     narrow,
     dijkstra,
@@ -170,12 +171,15 @@ def march_kernel(
 
     On entry ``state`` is KNOWN where ``T`` holds a starting value (those are never changed) and
     FAR elsewhere (``T = inf``). ``shape``, ``strides`` (in samples) and ``spacing`` are tuples.
-    ``side`` (int8, length N, or length 0 for "one side") keeps the second-order stencil from
-    reaching across an interface (or into the starting samples). ``speed`` has length N or 1. The march stops when the
-    smallest TRIAL value exceeds ``narrow``. With ``record`` the accepted samples go to
-    ``acc_log`` and every new tentative value to ``upd_*`` (step 0: initialisation, step k:
-    while accepting the k-th sample). ``heap``, ``key`` (length N) and ``pos`` (length N, all -1)
-    are the priority queue's storage, int32 indices where N allows (less memory traffic).
+    ``side`` (int8, length N, or length 0 for "one side") marks where T has a kink that the
+    second-order stencil must not straddle as if T were smooth there: with ``side_is_sign`` the
+    two sides of an interface (the *signed* distance is smooth across it, so a far sample on the
+    other side enters with its sign, -T), without it the starting samples (a point source's
+    cone, a flat region of zeros: never a far sample). ``speed`` has length N or 1. The march
+    stops when the smallest TRIAL value exceeds ``narrow``. With ``record`` the accepted samples
+    go to ``acc_log`` and every new tentative value to ``upd_*`` (step 0: initialisation, step
+    k: while accepting the k-th sample). ``heap``, ``key`` (length N) and ``pos`` (length N, all
+    -1) are the priority queue's storage, int32 indices where N allows (less memory traffic).
     Returns (samples accepted, updates recorded).
     """
     n_points = T.shape[0]
@@ -248,13 +252,24 @@ def march_kernel(
                     continue
                 q = p + direction * strides[a]
                 if state[q] == KNOWN:
-                    continue
+                    # Order 2: p may now be the far sample, along a, of the second-order stencil
+                    # of the sample beyond q -- if T[p] <= T[q], which in the march means a tie
+                    # (a front parallel to a grid line or plane). Then that sample, if TRIAL, is
+                    # updated again; else it would keep the value it got from q alone, and the
+                    # answer would depend on which of two equal values the heap hands out first.
+                    cq += direction
+                    if order != 2 or T[p] > T[q] or cq < 0 or cq >= shape[a]:
+                        continue
+                    q += direction * strides[a]
+                    if state[q] != TRIAL:
+                        continue
                 # Per axis b, the upwind neighbour of q is its smaller KNOWN neighbour along b
                 # (first order: term (T - t1)^2 / h^2). With order 2, when the sample two steps
-                # away in the same direction is KNOWN, not larger, and (use_side) on the same side
-                # as q, the one-sided second-order difference (3T - 4 t1 + t2) / 2h replaces it:
-                # term 9 / (4 h^2) (T - (4 t1 - t2) / 3)^2. The side rule keeps the stencil from
-                # reaching across a kink of T: the interface, or a region of starting samples.
+                # away in the same direction is KNOWN and not larger, the one-sided second-order
+                # difference (3T - 4 t1 + t2) / 2h replaces it: term 9 / (4 h^2) (T - t')^2 with
+                # t' = (4 t1 - t2) / 3. The side rule: across an interface t2 enters with its sign
+                # (-T there: a difference of the smooth signed distance); a starting sample is
+                # never t2.
                 n = 0
                 for b in range(ndim):
                     cb = cq if b == a else coord[b]
@@ -279,9 +294,17 @@ def march_kernel(
                         c2 = cb + 2 * best_dir
                         if 0 <= c2 < shape[b]:
                             q2 = q + 2 * best_dir * strides[b]
-                            if state[q2] == KNOWN and T[q2] <= best and (not use_side or side[q2] == side[q]):
-                                t[n] = (4.0 * best - T[q2]) / 3.0
-                                alpha[n] = 9.0 / (4.0 * h * h)
+                            if state[q2] == KNOWN:
+                                t2 = T[q2]
+                                usable = True
+                                if use_side and side[q2] != side[q]:
+                                    if side_is_sign:
+                                        t2 = -t2
+                                    else:
+                                        usable = False
+                                if usable and t2 <= best:
+                                    t[n] = (4.0 * best - t2) / 3.0
+                                    alpha[n] = 9.0 / (4.0 * h * h)
                     n += 1
                 f = speed[0] if one_speed else speed[q]
                 value = solve_upwind(t[0], alpha[0], t[1], alpha[1], t[2], alpha[2], n, 1.0 / (f * f))

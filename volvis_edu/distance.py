@@ -230,7 +230,7 @@ def _stencil(ndim, spacing, neighbours):
     return offsets, costs
 
 
-def _march(T, state, spacing, *, order, side, speed, narrow, update, neighbours, record):
+def _march(T, state, spacing, *, order, side, side_is_sign, speed, narrow, update, neighbours, record):
     """Run the kernel on flat copies; returns (T, record or None). ``T``/``state`` are changed in place."""
     shape = T.shape
     ndim = T.ndim
@@ -259,6 +259,7 @@ def _march(T, state, spacing, *, order, side, speed, narrow, update, neighbours,
         *_geometry(shape, spacing),
         order,
         side,
+        side_is_sign,
         speed,
         narrow,
         dijkstra,
@@ -387,6 +388,7 @@ def fast_march(
         # T has a kink at the starting samples (a cone around a point source, a flat region of
         # zeros): the second-order stencil may use one as its near sample, never as its far one.
         side=finite.astype(np.int8).reshape(-1),
+        side_is_sign=False,
         speed=_speed(speed, T.shape),
         narrow=_narrow(narrow),
         update=update,
@@ -427,9 +429,9 @@ def initial_band(phi_or_mask, *, spacing=1.0) -> np.ndarray:
     and, along the other axes, the smaller of the two one-sided differences (minmod, so that a
     kink of ``phi`` at a corner does not spoil it). It is exact for any linear ``phi`` (a planar
     interface), so the start of the march is not a staircase. (scikit-fmm leaves the axes
-    without a crossing out, which is exact only when every axis crosses within one cell.) A mask's boundary lies halfway
-    between inside and outside samples: ``h / 2`` for a sample with one crossing axis,
-    ``h / (2 sqrt(k))`` with ``k`` crossing axes.
+    without a crossing out, which is exact only when every axis crosses within one cell, and
+    otherwise too large.) A mask's boundary lies halfway between inside and outside samples:
+    ``h / 2`` for a sample with one crossing axis, ``h / (2 sqrt(k))`` with ``k`` crossing axes.
 
     Parameters
     ----------
@@ -463,8 +465,9 @@ def signed_distance(phi_or_mask, *, spacing=1.0, order: int = 2, narrow: float |
     Sign convention: **negative inside** (``phi < 0``, or ``True`` in a mask), positive outside,
     zero on the interface. The samples next to the interface start from the sub-cell distances
     of :func:`initial_band`; one fast march (:func:`fast_march`) carries them outward on both
-    sides at once (the band separates the sides), then the inside is negated. The second-order
-    stencil never reaches across the interface.
+    sides at once (the band separates the sides), then the inside is negated. Where the
+    second-order stencil reaches across the interface it uses the far sample with its sign
+    (``-T`` over there): the unsigned distance has a kink at the interface, the signed one not.
 
     Parameters
     ----------
@@ -521,6 +524,7 @@ def signed_distance(phi_or_mask, *, spacing=1.0, order: int = 2, narrow: float |
         spacing,
         order=order,
         side=inside.astype(np.int8).reshape(-1),
+        side_is_sign=True,
         speed=np.ones(1),
         narrow=band,
         update="eikonal",

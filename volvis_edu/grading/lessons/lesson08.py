@@ -8,6 +8,7 @@ student writes it, so its answer can be recognised and answered with the matchin
 
 from __future__ import annotations
 
+import functools
 import heapq
 import math
 
@@ -326,102 +327,48 @@ def _neighbours(i, j, shape):
             yield a, b
 
 
-def _march_no_trial_update(initial, h):
-    """Only FAR neighbours get a value; a TRIAL neighbour keeps the first value it was given."""
+def _student_march(
+    initial, h, *, trial_updated=True, stale_skipped=True, trial_values_read=False, sources_known=True
+):
+    """A student's march with a lazy heapq heap; each keyword switched away from its default is
+    one typical mistake:
+
+    - ``trial_updated=False``: only FAR neighbours get a value, a TRIAL one keeps its first;
+    - ``stale_skipped=False``: every entry that comes out of the heap is accepted, and a stale one
+      overwrites the sample's value with its older, larger one;
+    - ``trial_values_read=True``: the update reads every neighbour's current value, TRIAL ones too;
+    - ``sources_known=False``: the start values go into the heap as TRIAL values (so they can be
+      lowered) instead of being KNOWN from the start.
+    """
     T = np.asarray(initial, dtype=np.float64).copy()
-    known = np.isfinite(T)
-    heap = []
+    known = np.isfinite(T) if sources_known else np.zeros(T.shape, bool)
+    readable = np.ones_like(known) if trial_values_read else known
+    heap = (
+        []
+        if sources_known
+        else [(float(T[i, j]), int(i), int(j)) for i, j in zip(*np.nonzero(np.isfinite(T)), strict=True)]
+    )
+    heapq.heapify(heap)
 
     def relax(i, j):
         for a, b in _neighbours(i, j, T.shape):
-            if not known[a, b] and not np.isfinite(T[a, b]):
-                T[a, b] = _upwind(T, known, a, b, h)
-                heapq.heappush(heap, (T[a, b], a, b))
+            if known[a, b] or (not trial_updated and np.isfinite(T[a, b])):
+                continue
+            new = _upwind(T, readable, a, b, h)
+            if new < T[a, b]:
+                T[a, b] = new
+                heapq.heappush(heap, (new, a, b))
 
-    for i, j in zip(*np.nonzero(known), strict=True):
-        relax(i, j)
-    while heap:
-        _, i, j = heapq.heappop(heap)
-        if known[i, j]:
-            continue
-        known[i, j] = True
-        relax(i, j)
-    return T
-
-
-def _march_stale_overwrite(initial, h):
-    """Lazy heap whose stale entries overwrite the value when they come out."""
-    T = np.asarray(initial, dtype=np.float64).copy()
-    known = np.isfinite(T)
-    heap = []
-
-    def relax(i, j):
-        for a, b in _neighbours(i, j, T.shape):
-            if not known[a, b]:
-                new = _upwind(T, known, a, b, h)
-                if new < T[a, b]:
-                    T[a, b] = new
-                    heapq.heappush(heap, (new, a, b))
-
-    for i, j in zip(*np.nonzero(known), strict=True):
-        relax(i, j)
+    if sources_known:
+        for i, j in zip(*np.nonzero(known), strict=True):
+            relax(i, j)
     while heap:
         t, i, j = heapq.heappop(heap)
+        if stale_skipped and (known[i, j] or t > T[i, j]):
+            continue
         T[i, j] = t
         known[i, j] = True
         relax(i, j)
-    return T
-
-
-def _march_uses_trial_values(initial, h):
-    """The update reads every neighbour's current value, TRIAL ones included."""
-    T = np.asarray(initial, dtype=np.float64).copy()
-    known = np.isfinite(T)
-    everything = np.ones_like(known)
-    heap = []
-
-    def relax(i, j):
-        for a, b in _neighbours(i, j, T.shape):
-            if not known[a, b]:
-                new = _upwind(T, everything, a, b, h)
-                if new < T[a, b]:
-                    T[a, b] = new
-                    heapq.heappush(heap, (new, a, b))
-
-    for i, j in zip(*np.nonzero(known), strict=True):
-        relax(i, j)
-    while heap:
-        t, i, j = heapq.heappop(heap)
-        if known[i, j] or t > T[i, j]:
-            continue
-        known[i, j] = True
-        relax(i, j)
-    return T
-
-
-def _march_sources_as_trial(initial, h):
-    """The start values go into the heap as TRIAL values, so they can be lowered."""
-    T = np.full(np.shape(initial), _INF)
-    known = np.zeros(T.shape, bool)
-    heap = [
-        (float(v), int(i), int(j))
-        for (i, j), v in np.ndenumerate(np.asarray(initial, float))
-        if np.isfinite(v)
-    ]
-    for v, i, j in heap:
-        T[i, j] = v
-    heapq.heapify(heap)
-    while heap:
-        t, i, j = heapq.heappop(heap)
-        if known[i, j] or t > T[i, j]:
-            continue
-        known[i, j] = True
-        for a, b in _neighbours(i, j, T.shape):
-            if not known[a, b]:
-                new = _upwind(T, known, a, b, h)
-                if new < T[a, b]:
-                    T[a, b] = new
-                    heapq.heappush(heap, (new, a, b))
     return T
 
 
@@ -493,24 +440,24 @@ register(
             ),
             Mistake(
                 "trial neighbours not updated",
-                _march_no_trial_update,
+                functools.partial(_student_march, trial_updated=False),
                 "when a sample is accepted, recompute ALL its neighbours that are not KNOWN -- the TRIAL ones "
                 "already in the heap too: their value can go down now that they have a new KNOWN neighbour",
             ),
             Mistake(
                 "stale heap entries",
-                _march_stale_overwrite,
+                functools.partial(_student_march, stale_skipped=False),
                 "a sample can be in the heap several times (each time its value went down); when an entry "
                 "comes out for a sample that is already KNOWN (or whose value is smaller now), skip it",
             ),
             Mistake(
                 "trial values used in the update",
-                _march_uses_trial_values,
+                functools.partial(_student_march, trial_values_read=True),
                 "the update may only use KNOWN neighbours: a TRIAL value is not final yet",
             ),
             Mistake(
                 "start values in the heap",
-                _march_sources_as_trial,
+                functools.partial(_student_march, sources_known=False),
                 "samples with a finite start value are KNOWN from the start and keep their value; only "
                 "their neighbours go into the heap",
             ),
