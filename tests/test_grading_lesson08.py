@@ -4,15 +4,13 @@ gets the matching hint."""
 
 import pytest
 
-from volvis_edu._paths import lessons_dir, solutions_dir
-from volvis_edu.grading.grader import grade_all, write_report
-from volvis_edu.grading.testing import judge_source as _judge
-
-
-def judge_source(exercise_id: str, source: str):
-    score, hints, _ = _judge(exercise_id, source)
-    return score, hints
-
+from volvis_edu.grading.testing import (
+    assert_caught,
+    assert_passes,
+    assert_solution_full_and_stub_zero,
+    judge_source,
+    mistake_cases,
+)
 
 # -- correct implementations, written independently of the solutions ---------------------------
 
@@ -103,8 +101,7 @@ CORRECT = {
 
 @pytest.mark.parametrize("exercise_id", sorted(CORRECT))
 def test_a_correct_independent_implementation_passes_everything(exercise_id):
-    score, hints = judge_source(exercise_id, CORRECT[exercise_id])
-    assert score == 1.0 and not hints, hints
+    assert_passes(exercise_id, CORRECT[exercise_id])
 
 
 # -- typical mistakes ----------------------------------------------------------------------------
@@ -281,18 +278,15 @@ CATALOGUE = {
 }
 
 
-@pytest.mark.parametrize(("exercise_id", "name"), [(e, n) for e, c in CATALOGUE.items() for n in c])
-def test_typical_mistakes_lose_points_with_the_matching_hint(exercise_id, name):
-    source, hint_words = CATALOGUE[exercise_id][name]
+@pytest.mark.parametrize(("exercise_id", "name", "source", "hint_words"), mistake_cases(CATALOGUE))
+def test_typical_mistakes_lose_points_with_the_matching_hint(exercise_id, name, source, hint_words):
     assert source != CORRECT[exercise_id], f"{name}: the mistake was not written into the source"
-    score, hints = judge_source(exercise_id, source)
-    assert score < 1.0, f"{name}: the wrong implementation got full marks"
-    assert any(hint_words in h for h in hints), f"{name}: hints given were {hints}"
+    assert_caught(exercise_id, source, hint_words, name=name)
 
 
 def test_a_wrong_update_shows_up_in_the_march_with_the_update_hint():
     """fast_march_2d calls the student's own update: a Dijkstra update gives Manhattan distances."""
-    score, hints = judge_source("08.fast_march_2d", WRONG_MARCH["Dijkstra update"][0])
+    score, hints, _ = judge_source("08.fast_march_2d", WRONG_MARCH["Dijkstra update"][0])
     assert score < 0.5 and any("T = min + h" in h for h in hints)
 
 
@@ -319,17 +313,5 @@ def test_the_pictures_of_a_failing_check_show_yours_beside_the_reference():
 # -- the whole pipeline --------------------------------------------------------------------------
 
 
-def _grade(paths, **kw):
-    return grade_all([str(p) for p in paths], progress=False, **kw)
-
-
-def test_solutions_get_full_marks_with_hidden_cases():
-    (result,) = _grade(sorted(solutions_dir().glob("08_*.ipynb")), seed="class-secret")
-    assert result["score"] == result["max_score"] == 12, write_report([result], "text")
-    assert any(c["hidden"] for e in result["exercises"] for c in e["cases"])
-
-
-def test_stubs_score_zero_and_say_not_implemented():
-    (result,) = _grade(sorted(lessons_dir().glob("08_*.ipynb")))
-    assert result["score"] == 0 and result["max_score"] == 12
-    assert {c["status"] for e in result["exercises"] for c in e["cases"]} == {"not_implemented"}
+def test_the_solution_scores_full_marks_and_the_stub_zero():
+    assert_solution_full_and_stub_zero("08", 12)
