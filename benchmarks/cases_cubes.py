@@ -6,10 +6,26 @@ first. VTK runs through pyvista's ``contour`` (pyvista 0.49: ``method="flying_ed
 computes normals, so compare it with our default (``normals=True``) and VTK's default with our
 ``normals=False``.
 
-Two measurements need a fresh process and are run as a script::
+VTK's threads. The VTK wheel's default SMP backend is "Sequential": pyvista's flying edges runs
+on one thread. "VTK flying edges, 2 threads" switches the backend to "STDThread" with two threads
+for its call only, so both readings are there.
 
+Three measurements are run as a script::
+
+    python -m benchmarks.cases_cubes alternate [--size 256] [--repeat 7]  # contenders in turn
     python -m benchmarks.cases_cubes memory [--size 256]   # peak memory (VmHWM) per contender, smooth noise
     python -m benchmarks.cases_cubes first-call            # import + first call, warm Numba cache
+
+``alternate`` times one call of each contender in turn, round after round, instead of all the
+runs of one contender and then the next: on a machine shared with other work the load then
+falls on every contender alike, and the ratios (against VTK's flying edges and scikit-image's
+Lewiner) stay meaningful when the medians do not. It prints the load average before and after,
+and a second table of CPU time (``time.process_time``: all threads of the process, so on a busy
+machine it shows work rather than waiting; an OpenMP worker still spinning after our call counts
+against whoever runs next, so read that table with ``NUMBA_NUM_THREADS=1``). On a machine whose
+two cores are shared, a second thread often finds its core taken: then two threads are slower
+than one, because the static split waits for the slower half; compare with
+``NUMBA_NUM_THREADS=1`` (and ``OMP_WAIT_POLICY=passive``, which stops the idle thread spinning).
 """
 
 from __future__ import annotations
@@ -67,12 +83,37 @@ def contenders(vol, iso):
     if grid is None:
         out["VTK (pyvista)"] = None
     else:
-        out["VTK flying edges"] = lambda: grid.contour([iso], scalars="f", method="flying_edges")
-        out["VTK flying edges, normals"] = lambda: grid.contour(
-            [iso], scalars="f", method="flying_edges", compute_normals=True
+        out["VTK flying edges"] = lambda: _vtk_contour(grid, iso, 1, "flying_edges")
+        out["VTK flying edges, normals"] = lambda: _vtk_contour(grid, iso, 1, "flying_edges", normals=True)
+        threads = _vtk_threads(2)
+        _vtk_threads(1)  # VTK's default here; other benchmark cases use VTK too
+        out["VTK flying edges, 2 threads"] = (
+            (lambda: _vtk_contour(grid, iso, 2, "flying_edges")) if threads else None
         )
-        out["VTK marching cubes"] = lambda: grid.contour([iso], scalars="f", method="marching_cubes")
+        out["VTK marching cubes"] = lambda: _vtk_contour(grid, iso, 1, "marching_cubes")
     return out
+
+
+def _vtk_threads(n: int) -> bool:
+    """Run VTK's SMP code on n threads (1: the "Sequential" backend); False if that is not built in."""
+    from vtkmodules.vtkCommonCore import vtkSMPTools
+
+    if n == 1:
+        return vtkSMPTools.SetBackend("Sequential")
+    if not vtkSMPTools.SetBackend("STDThread"):
+        vtkSMPTools.SetBackend("Sequential")
+        return False
+    vtkSMPTools.Initialize(n)
+    return True
+
+
+def _vtk_contour(grid, iso, threads, method, *, normals=False):
+    _vtk_threads(threads)
+    try:
+        return grid.contour([iso], scalars="f", method=method, compute_normals=normals)
+    finally:
+        if threads != 1:
+            _vtk_threads(1)
 
 
 def _register(name):
@@ -183,12 +224,102 @@ def first_call() -> str:
     ).stdout.strip()
 
 
+ALTERNATE_CONTENDERS = (
+    "volvis_edu decider, normals",
+    "volvis_edu decider, no normals",
+    "skimage lewiner (normals)",
+    "VTK flying edges",
+    "VTK flying edges, normals",
+    "VTK flying edges, 2 threads",
+)
+
+
+def alternate(size: int, repeat: int, names=tuple(VOLUMES)) -> tuple[list[dict], list[dict]]:
+    """Median wall-clock and median CPU seconds (this process, all threads) of each contender on
+    each volume, the contenders timed in turn."""
+    import statistics
+    import time
+
+    wall, cpu = [], []
+    for name in names:
+        make, iso = VOLUMES[name]
+        every = contenders(make(size), iso)
+        chosen = {k: every[k] for k in ALTERNATE_CONTENDERS if every.get(k) is not None}
+        for fn in chosen.values():
+            fn()  # warm: compile, fill caches
+        times = {k: [] for k in chosen}
+        work = {k: [] for k in chosen}
+        for _ in range(repeat):
+            for k, fn in chosen.items():
+                start, start_cpu = time.perf_counter(), time.process_time()
+                fn()
+                times[k].append(time.perf_counter() - start)
+                work[k].append(time.process_time() - start_cpu)
+        wall.append({"volume": name, **{k: statistics.median(v) for k, v in times.items()}})
+        cpu.append({"volume": name, **{k: statistics.median(v) for k, v in work.items()}})
+    _vtk_threads(1)
+    return wall, cpu
+
+
+#: (label, numerator, denominator) of the ratio columns of ``alternate``; > 1: the first is slower
+RATIOS = (
+    ("ours N/FE", "volvis_edu decider, normals", "VTK flying edges"),
+    ("ours/FE", "volvis_edu decider, no normals", "VTK flying edges"),
+    ("ours N/FE N", "volvis_edu decider, normals", "VTK flying edges, normals"),
+    ("ours N/FE 2t", "volvis_edu decider, normals", "VTK flying edges, 2 threads"),
+    ("lewiner/ours N", "skimage lewiner (normals)", "volvis_edu decider, normals"),
+)
+SHORT = {
+    "volvis_edu decider, normals": "ours N",
+    "volvis_edu decider, no normals": "ours",
+    "skimage lewiner (normals)": "lewiner",
+    "VTK flying edges": "FE",
+    "VTK flying edges, normals": "FE N",
+    "VTK flying edges, 2 threads": "FE 2t",
+}
+
+
+def _ratio(row: dict, a: str, b: str) -> str:
+    return f"{row[a] / row[b]:.2f}" if a in row and b in row else "-"
+
+
+def _print_alternate(size: int, repeat: int) -> None:
+    import os
+
+    import numba
+
+    load = " ".join(f"{x:.2f}" for x in os.getloadavg())
+    print(
+        f"{size}^3 float32, median of {repeat} rounds (contenders in turn), ms; numba threads "
+        f"{numba.get_num_threads()}; load before {load}"
+    )
+    wall, cpu = alternate(size, repeat)
+    for title, rows in (("wall clock", wall), ("CPU time, all threads (a spinning thread counts)", cpu)):
+        print(f"-- {title}")
+        print(
+            f"{'volume':<16}"
+            + "".join(f"{SHORT[k]:>9}" for k in ALTERNATE_CONTENDERS)
+            + "".join(f"{label:>16}" for label, *_ in RATIOS)
+        )
+        for r in rows:
+            print(
+                f"{r['volume']:<16}"
+                + "".join(f"{r[k] * 1e3:9.1f}" if k in r else f"{'-':>9}" for k in ALTERNATE_CONTENDERS)
+                + "".join(f"{_ratio(r, a, b):>16}" for _, a, b in RATIOS)
+            )
+    load = " ".join(f"{x:.2f}" for x in os.getloadavg())
+    print(f"load after {load}; numba threading layer {numba.threading_layer()}")
+
+
 def main(argv=None) -> int:
     parser = argparse.ArgumentParser(prog="python -m benchmarks.cases_cubes")
-    parser.add_argument("what", choices=("memory", "first-call"))
+    parser.add_argument("what", choices=("alternate", "memory", "first-call"))
     parser.add_argument("--size", type=int, default=256)
+    parser.add_argument("--repeat", type=int, default=7)
     args = parser.parse_args(argv)
-    if args.what == "memory":
+    if args.what == "alternate":
+        _print_alternate(args.size, args.repeat)
+    elif args.what == "memory":
         print(f"peak resident memory, smooth noise {args.size}^3 float32, one fresh process each")
         for row in memory(args.size):
             if "error" in row:

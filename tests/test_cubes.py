@@ -8,7 +8,7 @@ from hypothesis import strategies as st
 from hypothesis.extra.numpy import arrays
 
 import datasets_gen as dg
-from volvis_edu import Volume, gradient, trilinear
+from volvis_edu import Volume
 from volvis_edu.cubes import extract as X
 from volvis_edu.cubes import marching_cubes
 from volvis_edu.cubes.decider import joins_above
@@ -324,30 +324,68 @@ def test_vertices_are_interpolated_not_midpoints():
 # -- normals -------------------------------------------------------------------------------
 
 
-def test_normals_are_the_interpolated_gradient():
-    vol = dg.smooth_noise(size=(12, 9, 10), seed=2, sigma=1.5)
+def numpy_trilinear(field, index):
+    """Plain NumPy trilinear interpolation of ``field[i, j, k]`` at fractional index points."""
+    shape = np.array(field.shape)
+    cell = np.clip(np.floor(index).astype(int), 0, shape - 2)
+    frac = index - cell
+    out = np.zeros(len(index))
+    for corner in CORNERS:
+        weight = np.prod(np.where(corner == 1, frac, 1 - frac), axis=1)
+        out += weight * field[tuple((cell + corner).T)]
+    return out
+
+
+def numpy_normals(vol, vertices):
+    """The normals' definition: np.gradient (central differences, one-sided on the border),
+    trilinearly interpolated at the vertices, scaled to unit length."""
+    grad = np.gradient(vol.data.astype(np.float64), *vol.spacing)
+    index = (vertices.astype(np.float64) - vol.origin) / vol.spacing
+    g = np.stack([numpy_trilinear(component, index) for component in grad], axis=-1)
+    with np.errstate(invalid="ignore"):  # a zero gradient gives NaN: no direction
+        return g / np.linalg.norm(g, axis=1, keepdims=True)
+
+
+def centre_vertices(mesh, vol):
+    """Vertices inside a cell (not on a grid edge): the decider sub-cases' extra vertices."""
+    index = (mesh.vertices.astype(np.float64) - vol.origin) / vol.spacing
+    off_grid = np.abs(index - np.round(index)) > 1e-4
+    return off_grid.sum(axis=1) >= 2
+
+
+@pytest.mark.parametrize("method", METHODS)
+def test_normals_are_the_interpolated_gradient(method):
+    # Surfaces that cross the volume's border too (one-sided differences there), anisotropic
+    # spacing, an origin away from 0, and, for 'decider', cells with an extra centre vertex.
+    vol = dg.smooth_noise(size=(14, 11, 12), seed=1, sigma=0.6)
     vol = Volume(vol.data, origin=(0.5, -1.0, 2.0), spacing=(0.5, 0.25, 1.0))
-    mesh = marching_cubes(vol, 0.2)
-    grad = gradient(vol)
-    g = np.stack(
-        [trilinear(vol.with_data(grad[..., a]), mesh.vertices.astype(float)) for a in range(3)], axis=-1
-    )
-    expected = g / np.linalg.norm(g, axis=1, keepdims=True)
-    np.testing.assert_allclose(mesh.normals, expected, atol=1e-4)
+    mesh = marching_cubes(vol, 0.0, method=method)
+    assert mesh.n_vertices > 1000
+    if method == "decider":
+        assert centre_vertices(mesh, vol).sum() >= 3
+    np.testing.assert_allclose(mesh.normals, numpy_normals(vol, mesh.vertices), atol=1e-5)
 
 
-def test_normals_from_cropped_slabs_are_the_same(monkeypatch):
-    # A small surface in a large volume: the gradient is computed slab by slab, only around the
-    # vertices (with a margin of one sample); the result must not depend on it.
-    vol = dg.sphere(size=(40, 36, 44), radius=0.35)
-    vol = Volume(vol.data + 0.1 * np.sin(5 * vol.grid()[0]), origin=vol.origin, spacing=vol.spacing)
-    monkeypatch.setattr(X, "_SLAB_SAMPLES", 36 * 44 * 3)  # slabs of three planes
+def test_normals_of_integer_data_at_ties_are_the_interpolated_gradient():
+    # Vertices 1e-6 of an edge from a sample that equals the iso-value: the gradient there.
+    data = np.random.default_rng(5).integers(0, 5, size=(9, 8, 7)).astype(np.int16)
+    vol = Volume(data, spacing=(1.0, 2.0, 0.5))
+    mesh = marching_cubes(vol, 2.0)
+    expected = numpy_normals(vol, mesh.vertices)
+    finite = np.isfinite(expected).all(axis=1)  # a zero gradient has no direction (see below)
+    assert finite.mean() > 0.95
+    np.testing.assert_allclose(mesh.normals[finite], expected[finite], atol=1e-5)
+
+
+def test_normals_do_not_depend_on_how_planes_are_split_between_threads(monkeypatch):
+    # Each chunk writes the vertices of its own planes only; every normal must be written once.
+    vol = dg.smooth_noise(size=(31, 10, 9), seed=6, sigma=1.0)
+    split = X._chunks
+    monkeypatch.setattr(X, "_chunks", lambda work, n: split(work, 13))
     mesh = marching_cubes(vol, 0.0)
-    grad = gradient(vol)
-    g = np.stack(
-        [trilinear(vol.with_data(grad[..., a]), mesh.vertices.astype(float)) for a in range(3)], axis=-1
-    )
-    np.testing.assert_allclose(mesh.normals, g / np.linalg.norm(g, axis=1, keepdims=True), atol=1e-4)
+    np.testing.assert_allclose(mesh.normals, numpy_normals(vol, mesh.vertices), atol=1e-5)
+    monkeypatch.setattr(X, "_chunks", lambda work, n: split(work, 1))
+    np.testing.assert_array_equal(marching_cubes(vol, 0.0).normals, mesh.normals)
 
 
 def test_normals_of_a_sphere_point_outward_and_along_the_radius():
@@ -365,26 +403,21 @@ def test_face_winding_agrees_with_the_gradient_normals():
     assert (np.einsum("ij,ij->i", n_face, n_vert) > 0).mean() > 0.999
 
 
-def test_normalize_kernel_matches_numpy():
-    from volvis_edu.cubes import _kernels
-
-    rows = np.random.default_rng(0).normal(size=(50, 3)).astype(np.float32)
-    rows[3] = 0.0
-    expected = rows / np.where(
-        np.linalg.norm(rows, axis=1, keepdims=True) > 0, np.linalg.norm(rows, axis=1, keepdims=True), 1
-    )
-    _kernels.normalize_kernel(rows)
-    np.testing.assert_allclose(rows, expected, rtol=1e-6)
-
-
 def test_flat_spot_falls_back_to_face_normals():
-    # Samples 0 | 1 1 1 | 2 along x: at iso 1 the vertices sit beside samples with zero gradient
-    # along some axes; every normal must still be a unit vector.
+    # Samples 1 0 1 0 1 along x: the central differences at samples 1, 2, 3 are all 0, so the
+    # sheets at x = 1.5 and 2.5 have a zero gradient; their normals come from the faces (+-x).
     data = np.zeros((5, 3, 3))
-    data[1:4] = 1.0
-    data[4] = 2.0
-    mesh = marching_cubes(data, 1.0)
+    data[::2] = 1.0
+    mesh = marching_cubes(data, 0.5)
     np.testing.assert_allclose(np.linalg.norm(mesh.normals, axis=1), 1.0, atol=1e-5)
+    flat = np.isclose(mesh.vertices[:, 0], 1.5) | np.isclose(mesh.vertices[:, 0], 2.5)
+    assert flat.sum() == 18
+    np.testing.assert_allclose(mesh.normals[flat], mesh.vertex_normals_from_faces()[flat], atol=1e-6)
+    np.testing.assert_allclose(np.abs(mesh.normals[flat, 0]), 1.0, atol=1e-6)
+    outer = ~flat  # x = 0.5 and 3.5: the one-sided differences at the border are not 0
+    np.testing.assert_allclose(
+        mesh.normals[outer], numpy_normals(Volume(data), mesh.vertices)[outer], atol=1e-6
+    )
 
 
 # -- several iso-values, empty results, bad input -------------------------------------------

@@ -16,15 +16,25 @@ layer, a map from edge to vertex number; a cell looks up its 12 edges there.
 
 Both passes first classify the samples of a plane (1: value >= iso, "above") into a byte array;
 every later test is on these bytes, and the loops over a row have no branches, so the compiler
-can vectorise them. Corner numbering and tables: :mod:`volvis_edu.cubes.table`.
+can vectorise them. Pass 2 then reads a row's flags (crossed edges, cut cells) 8 bytes at a time
+and skips the zero words: most of a row is away from the surface. Corner numbering and tables:
+:mod:`volvis_edu.cubes.table`.
+
+Normals are written by pass 2 next to their vertices. A vertex lies on a grid edge, where the
+trilinear interpolant of the central-difference gradient is the blend of the gradients at the
+edge's two samples (:func:`_edge_normal`); a cell's centre vertex gets the full trilinear blend
+of its cell's eight corner gradients (:func:`_cell_gradient`). The gradients come from
+:func:`volvis_edu._fields_kernels.central_difference`, computed where a vertex needs them: no
+volume of gradients is ever held.
 """
 
 import numpy as np
 from numba import njit, prange
 
+from .._fields_kernels import blend_corners, central_difference
 from .decider import joins_above
 
-#: Smallest distance of a vertex from a sample, as a fraction of its edge (see :func:`_crossing`).
+#: Smallest distance of a vertex from a sample, as a fraction of its edge (see :func:`edge_fraction`).
 TIE_OFFSET = 1e-6
 #: Edge number 12 in a triangle: the cell's extra centre vertex (decider sub-cases only).
 CENTRE = 12
@@ -49,6 +59,32 @@ def _row_codes(p, q, j, codes):
     """
     for k in range(codes.shape[0]):
         codes[k] = p[j, k] | (q[j, k] << 1) | (q[j + 1, k] << 2) | (p[j + 1, k] << 3)
+
+
+@njit(cache=True, inline="always")
+def _row_cells(p, q, j, codes, configs, active):
+    """The cube indices of the cells of row j into ``configs``, and ``active[k] = 1`` where cell k
+    is cut (its index is neither 0 nor 255). ``active`` is padded with zeros to whole 8-byte
+    words (see :func:`_words`)."""
+    _row_codes(p, q, j, codes)
+    nz = codes.shape[0]
+    # two simple loops rather than one: each of them vectorises
+    for k in range(nz - 1):
+        configs[k] = codes[k] | (codes[k + 1] << 4)
+    for k in range(nz - 1):
+        active[k] = np.uint8(configs[k] + 1) > 1  # 0 and 255 (255 + 1 wraps to 0) are not cut
+
+
+@njit(cache=True, inline="always")
+def _padded(n):
+    """A zeroed byte array of at least n entries, in whole 8-byte words."""
+    return np.zeros((n + 7) // 8 * 8, dtype=np.uint8)
+
+
+@njit(cache=True, inline="always")
+def _words(flags):
+    """The bytes of ``flags`` 8 at a time: a row is mostly zeros, and a zero word skips 8 at once."""
+    return flags.view(np.uint64)
 
 
 @njit(cache=True, inline="always")
@@ -119,9 +155,11 @@ def count_kernel(
                     row_triangles[i, j] = 0  # the whole row of cells is below (or above): skip it
                     continue
                 row = 0
+                # every cell of the row (info is 0 for configurations 0 and 255): skipping the
+                # uncut ones would take a branch per cell, mispredicted often where the surface is dense
                 for k in range(nz - 1):
                     config = codes[k] | (codes[k + 1] << 4)  # the cube index
-                    n = info[config]  # 0 for configurations 0 and 255: no surface
+                    n = info[config]
                     if n < 0:
                         sub = _sub_case(
                             data, i, j, k, config, iso, n_amb, amb, sub_start, corner_offsets, face_grid
@@ -148,9 +186,8 @@ def edge_fraction(v0, v1, iso):
 
 
 @njit(cache=True, inline="always")
-def _crossing(iso, i, j, k, axis, v0, v1, origin, spacing):
-    """World position where the edge from sample (i, j, k) along ``axis`` meets the iso-value."""
-    t = edge_fraction(v0, v1, iso)
+def _vertex(verts, n, t, i, j, k, axis, origin, spacing):
+    """Write the vertex at fraction ``t`` of the edge from sample (i, j, k) along ``axis``."""
     x = float(i)
     y = float(j)
     z = float(k)
@@ -160,16 +197,9 @@ def _crossing(iso, i, j, k, axis, v0, v1, origin, spacing):
         y += t
     else:
         z += t
-    return origin[0] + x * spacing[0], origin[1] + y * spacing[1], origin[2] + z * spacing[2]
-
-
-@njit(cache=True, inline="always")
-def _vertex(verts, n, iso, i, j, k, axis, v0, v1, origin, spacing):
-    """Write the vertex of the edge from sample (i, j, k) along ``axis``."""
-    x, y, z = _crossing(iso, i, j, k, axis, v0, v1, origin, spacing)
-    verts[n, 0] = x
-    verts[n, 1] = y
-    verts[n, 2] = z
+    verts[n, 0] = origin[0] + x * spacing[0]
+    verts[n, 1] = origin[1] + y * spacing[1]
+    verts[n, 2] = origin[2] + z * spacing[2]
     # Far from the origin float32 may not resolve TIE_OFFSET: then one float32 step.
     start = np.float32(origin[axis] + (i, j, k)[axis] * spacing[axis])
     end = np.float32(origin[axis] + ((i, j, k)[axis] + 1) * spacing[axis])
@@ -179,18 +209,69 @@ def _vertex(verts, n, iso, i, j, k, axis, v0, v1, origin, spacing):
         verts[n, axis] = np.nextafter(end, start)
 
 
+@njit(cache=True, inline="always")
+def _unit(normals, n, gx, gy, gz):
+    """Write the gradient (gx, gy, gz) scaled to unit length; return 1 when it is zero (the row
+    stays 0 and the caller fills it in from the faces)."""
+    length = np.sqrt(gx * gx + gy * gy + gz * gz)
+    if length > 0.0:
+        normals[n, 0] = gx / length
+        normals[n, 1] = gy / length
+        normals[n, 2] = gz / length
+        return 0
+    normals[n, 0] = 0.0
+    normals[n, 1] = 0.0
+    normals[n, 2] = 0.0
+    return 1
+
+
+@njit(cache=True, inline="always")
+def _edge_normal(normals, n, data, t, g0x, g0y, g0z, i, j, k, spacing):
+    """The normal of a vertex at fraction ``t`` of the edge that ends at sample (i, j, k), whose
+    other end has the gradient (g0x, g0y, g0z).
+
+    On a grid edge the trilinear interpolant of the sampled gradient is the 1D blend of the two
+    end samples' gradients (the weights of the six other corners of the cell are 0), so this IS
+    the trilinearly interpolated central-difference gradient, without a volume of gradients.
+    """
+    g1x, g1y, g1z = central_difference(data, i, j, k, spacing[0], spacing[1], spacing[2])
+    s = 1.0 - t
+    return _unit(normals, n, s * g0x + t * g1x, s * g0y + t * g1y, s * g0z + t * g1z)
+
+
+@njit(cache=True)
+def _cell_gradient(data, i, j, k, u, v, w, spacing):
+    """The central-difference gradient, trilinearly interpolated at local (u, v, w) in cell (i, j, k)."""
+    hx, hy, hz = spacing[0], spacing[1], spacing[2]
+    # the cell's corners in the order blend_corners takes them: c000, c100, c010, c110, c001, ...
+    g = np.empty((8, 3))
+    for c in range(8):
+        di = c & 1
+        dj = (c >> 1) & 1
+        dk = c >> 2
+        g[c, 0], g[c, 1], g[c, 2] = central_difference(data, i + di, j + dj, k + dk, hx, hy, hz)
+    out = np.empty(3)
+    for a in range(3):
+        corners = (g[0, a], g[1, a], g[2, a], g[3, a], g[4, a], g[5, a], g[6, a], g[7, a])
+        out[a] = blend_corners(corners, u, v, w)
+    return out[0], out[1], out[2]
+
+
 @njit(cache=True)
 def _centre(
-    verts, n, data, iso, i, j, k, sub, tri_start, tri_edges, corner_offsets, edges, edge_axis, origin, spacing
-):
-    """Write the extra vertex of a cell: the mean of the vertices of the loop around it.
+    verts, normals, with_normals, n, data, iso, i, j, k, sub, tri_start, tri_edges, corner_offsets, edges,
+    edge_axis, origin, spacing,
+):  # fmt: skip
+    """Write the extra vertex of a cell: the mean of the vertices of the loop around it, and its
+    normal: the interpolated gradient there, like every other vertex's. Returns 1 when that
+    gradient is zero.
 
     Each edge of the loop appears in two of the triangles around the centre, so averaging over
     those triangles' other two corners weighs every edge alike.
     """
-    sx = 0.0
-    sy = 0.0
-    sz = 0.0
+    su = 0.0  # the mean's local coordinates in the cell
+    sv = 0.0
+    sw = 0.0
     count = 0
     for t in range(tri_start[sub], tri_start[sub + 1]):
         if tri_edges[t, 0] != CENTRE:
@@ -199,30 +280,40 @@ def _centre(
             e = tri_edges[t, m]
             a = edges[e, 0]
             b = edges[e, 1]
-            ia = i + corner_offsets[a, 0]
-            ja = j + corner_offsets[a, 1]
-            ka = k + corner_offsets[a, 2]
-            v0 = float(data[ia, ja, ka])
-            v1 = float(data[i + corner_offsets[b, 0], j + corner_offsets[b, 1], k + corner_offsets[b, 2]])
-            x, y, z = _crossing(iso, ia, ja, ka, edge_axis[e], v0, v1, origin, spacing)
-            sx += x
-            sy += y
-            sz += z
+            v0 = _corner_value(data, i, j, k, corner_offsets, a)
+            f = edge_fraction(v0, _corner_value(data, i, j, k, corner_offsets, b), iso)
+            axis = edge_axis[e]
+            su += corner_offsets[a, 0] + (f if axis == 0 else 0.0)
+            sv += corner_offsets[a, 1] + (f if axis == 1 else 0.0)
+            sw += corner_offsets[a, 2] + (f if axis == 2 else 0.0)
             count += 1
-    verts[n, 0] = sx / count
-    verts[n, 1] = sy / count
-    verts[n, 2] = sz / count
+    u = su / count
+    v = sv / count
+    w = sw / count
+    verts[n, 0] = origin[0] + (i + u) * spacing[0]
+    verts[n, 1] = origin[1] + (j + v) * spacing[1]
+    verts[n, 2] = origin[2] + (k + w) * spacing[2]
+    if not with_normals:
+        return 0
+    gx, gy, gz = _cell_gradient(data, i, j, k, u, v, w, spacing)
+    return _unit(normals, n, gx, gy, gz)
 
 
 @njit(cache=True)
-def _plane_edges(data, iso, i, p, q, flags, first, ids, write, verts, origin, spacing):
-    """Number the intersected edges starting in plane i from ``first`` on (and write their vertices).
+def _plane_edges(data, iso, i, p, q, flags, first, ids, write, verts, normals, with_normals, origin, spacing):
+    """Number the intersected edges starting in plane i from ``first`` on (and write their vertices
+    and, ``with_normals``, their normals).
 
     ``p`` and ``q`` are the classified planes i and i + 1 (``q`` unused for the last plane);
-    ``ids[axis, j, k]`` receives the vertex number of the edge from sample (i, j, k) along ``axis``.
+    ``ids[j, k, axis]`` receives the vertex number of the edge from sample (i, j, k) along ``axis``.
+    Returns the next free vertex number and how many of the normals written are zero.
     """
     nx, ny, nz = data.shape
+    shade = write and with_normals
+    words = _words(flags)  # flags is padded with zeros to whole words
     n = first
+    zeros = 0
+    g0x = g0y = g0z = 0.0
     for j in range(ny):
         # Which of the three edges starting at each sample of the row are intersected (bits x, y, z),
         # computed for the whole row first: branch-free, so it vectorises, and most samples are 0.
@@ -236,37 +327,53 @@ def _plane_edges(data, iso, i, p, q, flags, first, ids, write, verts, origin, sp
                 flags[k] |= (p[j, k] ^ p[j + 1, k]) << 1
         for k in range(nz - 1):
             flags[k] |= (p[j, k] ^ p[j, k + 1]) << 2
-        for k in range(nz):
-            crossed = flags[k]
-            if crossed == 0:
-                continue
-            v0 = float(data[i, j, k])
-            if crossed & 1:
-                ids[0, j, k] = n
-                if write:
-                    _vertex(verts, n, iso, i, j, k, 0, v0, float(data[i + 1, j, k]), origin, spacing)
-                n += 1
-            if crossed & 2:
-                ids[1, j, k] = n
-                if write:
-                    _vertex(verts, n, iso, i, j, k, 1, v0, float(data[i, j + 1, k]), origin, spacing)
-                n += 1
-            if crossed & 4:
-                ids[2, j, k] = n
-                if write:
-                    _vertex(verts, n, iso, i, j, k, 2, v0, float(data[i, j, k + 1]), origin, spacing)
-                n += 1
-    return n
+        for w in range(words.shape[0]):
+            if words[w] == 0:
+                continue  # 8 samples without a crossed edge
+            for k in range(8 * w, 8 * w + 8):
+                crossed = flags[k]
+                if crossed == 0:
+                    continue
+                v0 = float(data[i, j, k])
+                if shade:  # the sample's gradient serves all (up to 3) of its edges
+                    g0x, g0y, g0z = central_difference(data, i, j, k, spacing[0], spacing[1], spacing[2])
+                if crossed & 1:
+                    ids[j, k, 0] = n
+                    if write:
+                        t = edge_fraction(v0, float(data[i + 1, j, k]), iso)
+                        _vertex(verts, n, t, i, j, k, 0, origin, spacing)
+                        if shade:
+                            zeros += _edge_normal(normals, n, data, t, g0x, g0y, g0z, i + 1, j, k, spacing)
+                    n += 1
+                if crossed & 2:
+                    ids[j, k, 1] = n
+                    if write:
+                        t = edge_fraction(v0, float(data[i, j + 1, k]), iso)
+                        _vertex(verts, n, t, i, j, k, 1, origin, spacing)
+                        if shade:
+                            zeros += _edge_normal(normals, n, data, t, g0x, g0y, g0z, i, j + 1, k, spacing)
+                    n += 1
+                if crossed & 4:
+                    ids[j, k, 2] = n
+                    if write:
+                        t = edge_fraction(v0, float(data[i, j, k + 1]), iso)
+                        _vertex(verts, n, t, i, j, k, 2, origin, spacing)
+                        if shade:
+                            zeros += _edge_normal(normals, n, data, t, g0x, g0y, g0z, i, j, k + 1, spacing)
+                    n += 1
+    return n, zeros
 
 
 @njit(cache=True, parallel=True)
 def emit_kernel(
     data, iso, chunks, vert_first, tri_first, row_triangles,
     n_amb, amb, sub_start, tri_start, tri_edges, corner_offsets, face_grid, edges, edge_axis, edge_low,
-    origin, spacing, verts, faces,
+    origin, spacing, verts, faces, normals, with_normals,
 ):  # fmt: skip
-    """Pass 2: vertices and triangles, each chunk of planes [chunks[c], chunks[c+1]) in parallel."""
+    """Pass 2: vertices, triangles and (``with_normals``) normals, each chunk of planes
+    [chunks[c], chunks[c+1]) in parallel. Returns how many normals are zero (flat spots)."""
     nx, ny, nz = data.shape
+    zeros = np.zeros(len(chunks) - 1, dtype=np.int64)  # per chunk: no reduction across threads
     for chunk in prange(len(chunks) - 1):
         a = chunks[chunk]
         b = chunks[chunk + 1]
@@ -274,10 +381,14 @@ def emit_kernel(
         q = np.empty((ny, nz), dtype=np.uint8)
         r = np.empty((ny, nz), dtype=np.uint8)
         codes = np.empty(nz, dtype=np.uint8)
-        flags = np.empty(nz, dtype=np.uint8)
-        # Edge -> vertex maps: ids[side, axis, j, k] for the layer's two planes; which of the two
+        configs = np.empty(nz, dtype=np.uint8)
+        active = _padded(nz)
+        active_words = _words(active)
+        flags = _padded(nz)
+        # Edge -> vertex maps: ids[side, j, k, axis] for the layer's two planes (a sample's three
+        # edges side by side: a cell's 12 edges then lie in a few cache lines); which of the two
         # buffers is the lower plane alternates from layer to layer (``lower``).
-        ids = np.empty((2, 3, ny, nz), dtype=faces.dtype)
+        ids = np.empty((2, ny, nz, 3), dtype=faces.dtype)
         flat = ids.reshape(-1)
         where = np.empty(12, dtype=np.int64)  # position of edge e of cell (j=0, k=0) in ``flat``
         lower = 0
@@ -285,9 +396,10 @@ def emit_kernel(
         if a + 1 < nx:
             _classify_plane(data, a + 1, iso, q)
         # ``centre``: the next free vertex number of the current plane, after its edges' vertices
-        centre = _plane_edges(
-            data, iso, a, p, q, flags, vert_first[a], ids[lower], True, verts, origin, spacing
-        )
+        centre, local_zeros = _plane_edges(
+            data, iso, a, p, q, flags, vert_first[a], ids[lower], True, verts, normals, with_normals,
+            origin, spacing,
+        )  # fmt: skip
         for i in range(a, b):
             if i + 1 == nx:
                 break
@@ -295,78 +407,53 @@ def emit_kernel(
             # i + 1 == b: number its edges (the same numbers that chunk gives them), write nothing.
             if i + 2 < nx:
                 _classify_plane(data, i + 2, iso, r)
-            upper_centre = _plane_edges(
-                data,
-                iso,
-                i + 1,
-                q,
-                r,
-                flags,
-                vert_first[i + 1],
-                ids[1 - lower],
-                i + 1 < b,
-                verts,
-                origin,
-                spacing,
-            )
+            upper_centre, upper_zeros = _plane_edges(
+                data, iso, i + 1, q, r, flags, vert_first[i + 1], ids[1 - lower], i + 1 < b,
+                verts, normals, with_normals, origin, spacing,
+            )  # fmt: skip
+            local_zeros += upper_zeros
             for e in range(12):
                 # Edge e of a cell starts at its corner edge_low[e] and runs along edge_axis[e].
                 side = lower ^ edge_low[e, 0]
-                where[e] = ((side * 3 + edge_axis[e]) * ny + edge_low[e, 1]) * nz + edge_low[e, 2]
+                where[e] = ((side * ny + edge_low[e, 1]) * nz + edge_low[e, 2]) * 3 + edge_axis[e]
             f = tri_first[i]
             for j in range(ny - 1):
                 if row_triangles[i, j] == 0:
                     continue  # pass 1 saw no surface in this row
-                _row_codes(p, q, j, codes)
-                for k in range(nz - 1):
-                    config = codes[k] | (codes[k + 1] << 4)
-                    if config == 0 or config == 255:
-                        continue
-                    sub = sub_start[config]
-                    if n_amb[config]:
-                        sub = _sub_case(
-                            data, i, j, k, config, iso, n_amb, amb, sub_start, corner_offsets, face_grid
-                        )
-                    cell = j * nz + k
-                    if tri_edges[tri_start[sub], 0] == CENTRE:
-                        # a loop with an extra vertex (its triangles come first in the sub-case)
-                        _centre(verts, centre, data, iso, i, j, k, sub, tri_start, tri_edges,
-                                corner_offsets, edges, edge_axis, origin, spacing)  # fmt: skip
+                _row_cells(p, q, j, codes, configs, active)
+                for w in range(active_words.shape[0]):
+                    if active_words[w] == 0:
+                        continue  # 8 cells without surface
+                    for k in range(8 * w, 8 * w + 8):
+                        if active[k] == 0:
+                            continue
+                        config = configs[k]
+                        sub = sub_start[config]
+                        if n_amb[config]:
+                            sub = _sub_case(
+                                data, i, j, k, config, iso, n_amb, amb, sub_start, corner_offsets, face_grid
+                            )
+                        cell = (j * nz + k) * 3
+                        if tri_edges[tri_start[sub], 0] == CENTRE:
+                            # a loop with an extra vertex (its triangles come first in the sub-case)
+                            local_zeros += _centre(
+                                verts, normals, with_normals, centre, data, iso, i, j, k, sub, tri_start,
+                                tri_edges, corner_offsets, edges, edge_axis, origin, spacing,
+                            )  # fmt: skip
+                            for t in range(tri_start[sub], tri_start[sub + 1]):
+                                for m in range(3):
+                                    e = tri_edges[t, m]
+                                    faces[f, m] = centre if e == CENTRE else flat[where[e] + cell]
+                                f += 1
+                            centre += 1
+                            continue
                         for t in range(tri_start[sub], tri_start[sub + 1]):
-                            for m in range(3):
-                                e = tri_edges[t, m]
-                                faces[f, m] = centre if e == CENTRE else flat[where[e] + cell]
+                            faces[f, 0] = flat[where[tri_edges[t, 0]] + cell]
+                            faces[f, 1] = flat[where[tri_edges[t, 1]] + cell]
+                            faces[f, 2] = flat[where[tri_edges[t, 2]] + cell]
                             f += 1
-                        centre += 1
-                        continue
-                    for t in range(tri_start[sub], tri_start[sub + 1]):
-                        faces[f, 0] = flat[where[tri_edges[t, 0]] + cell]
-                        faces[f, 1] = flat[where[tri_edges[t, 1]] + cell]
-                        faces[f, 2] = flat[where[tri_edges[t, 2]] + cell]
-                        f += 1
             p, q, r = q, r, p
             lower = 1 - lower
             centre = upper_centre
-
-
-@njit(cache=True, parallel=True)
-def normalize_kernel(normals):
-    """Scale each row to unit length; rows of length 0 stay 0 (the caller fills them in)."""
-    for n in prange(normals.shape[0]):
-        length = np.sqrt(normals[n, 0] ** 2 + normals[n, 1] ** 2 + normals[n, 2] ** 2)
-        if length > 0.0:
-            normals[n, 0] /= length
-            normals[n, 1] /= length
-            normals[n, 2] /= length
-
-
-@njit(cache=True, parallel=True)
-def index_coords_kernel(verts, origin, spacing, first_plane, upper, out):
-    """Fractional grid indices of world points, relative to plane ``first_plane``, clamped to the
-    grid (float32 rounding may put a vertex a hair outside it)."""
-    for n in prange(verts.shape[0]):
-        for a in range(3):
-            x = (verts[n, a] - origin[a]) / spacing[a]
-            if a == 0:
-                x -= first_plane
-            out[n, a] = min(max(x, 0.0), upper[a])
+        zeros[chunk] = local_zeros
+    return zeros.sum()

@@ -30,6 +30,17 @@ float32 step where that is finer than float32 resolves): the surface of ``f >= i
 "simulation of simplicity". Integer CT data at an integer iso-value therefore gives a closed
 manifold with no holes, no duplicate and no zero-area triangles. (Welding those vertices into
 one would pinch the surface into non-manifold edges wherever two sheets touch at the iso-value.)
+
+Normals. A vertex's normal is the central-difference gradient of the samples
+(:func:`volvis_edu.gradient`: one-sided differences on the volume's border), trilinearly
+interpolated at the vertex and scaled to unit length; it points toward higher values. A vertex
+sits on a grid edge, where the trilinear interpolant reduces to the blend of the gradients at the
+edge's two samples with the vertex's own fraction ``t``, so the second kernel pass writes each
+normal next to its vertex from those two gradients: no volume of gradients is made. A decider
+cell's centre vertex lies inside its cell and gets the full trilinear blend of the cell's eight
+corner gradients at its position (the same definition, not an average of its neighbours'
+normals). Where the interpolated gradient is exactly zero (flat data at a tie) the normal is the
+area-weighted mean of the normals of the triangles around the vertex instead.
 """
 
 from __future__ import annotations
@@ -41,9 +52,8 @@ from numbers import Real
 import numba
 import numpy as np
 
-from .. import _fields_kernels
 from .._validate import as_choice, as_finite_scalar
-from ..fields import Volume, as_volume, gradient
+from ..fields import Volume, as_volume
 from ..mesh import Mesh
 from . import _kernels as _k
 from .symmetry import classic_polygons
@@ -62,9 +72,6 @@ __all__ = ["METHODS", "edge_vertex", "kernel_tables", "marching_cubes"]
 
 METHODS = ("decider", "consistent", "classic")
 
-# Samples of the gradient computed at once for the normals: the field's gradient is never held
-# in full (3 numbers per sample would be 3x the volume; a few slabs of it are enough).
-_SLAB_SAMPLES = 1 << 21
 # Below this many samples the kernels run on one thread: starting a parallel region costs more
 # than the work (milliseconds when the machine is busy, e.g. with the OpenMP threading layer).
 _PARALLEL_FROM = 1 << 18
@@ -142,8 +149,8 @@ def _chunks(work: np.ndarray, n_chunks: int) -> np.ndarray:
     return np.unique(np.concatenate([[0], np.clip(cuts, 1, n - 1), [n]])).astype(np.int64)
 
 
-def _extract(vol: Volume, iso: float, tables):
-    """Vertices, faces and the first vertex of every x-plane."""
+def _extract(vol: Volume, iso: float, tables, with_normals: bool):
+    """Vertices, faces, normals (None without ``with_normals``) and how many normals are zero."""
     data = vol.data
     nx, ny, nz = data.shape
     n_amb, amb, sub_start, tri_start, tri_edges = tables
@@ -162,58 +169,18 @@ def _extract(vol: Volume, iso: float, tables):
     n_vertices, n_triangles = int(vert_first[-1]), int(tri_first[-1])
     verts = np.empty((n_vertices, 3), dtype=np.float32)
     faces = np.empty((n_triangles, 3), dtype=np.int32 if n_vertices < 2**31 else np.int64)
+    normals = np.empty((n_vertices if with_normals else 0, 3), dtype=np.float32)
+    zeros = 0
     if n_triangles:
         work = plane_vertices + layer_triangles + ny * nz // 8  # the scan of empty cells costs too
         chunks = _chunks(work, 4 * threads)
-        _k.emit_kernel(
+        zeros = _k.emit_kernel(
             data, iso, chunks, vert_first, tri_first, row_triangles,
             n_amb, amb, sub_start, tri_start, tri_edges, corner_offsets, FACE_GRID_CORNERS,
             EDGES, EDGE_AXIS, CORNERS[EDGES[:, 0]],
-            vol.origin, vol.spacing, verts, faces,
+            vol.origin, vol.spacing, verts, faces, normals, with_normals,
         )  # fmt: skip
-    return verts, faces, vert_first
-
-
-def _gradient_normals(vol: Volume, pieces) -> list[np.ndarray]:
-    """Vertex normals: the central-difference gradient, trilinearly interpolated at each vertex.
-
-    The gradient is :func:`volvis_edu.gradient` of a slab of x-planes at a time, cut down to the
-    box around that slab's vertices, with one sample more on every side so that the samples used
-    get true central differences (one-sided ones only on the volume's own border); the
-    interpolation is the library's trilinear kernel on each of its three components.
-    """
-    data = vol.data
-    nx, ny, nz = data.shape
-    out = [np.zeros((len(v), 3), dtype=np.float32) for v, _ in pieces]
-    step = max(1, _SLAB_SAMPLES // (ny * nz))
-    whole = np.array([nx - 1, ny - 1, nz - 1], dtype=np.float64)
-    for a in range(0, nx, step):
-        b = min(a + step, nx)
-        spans = [(vf[a], vf[b]) for _, vf in pieces]
-        if all(s == e for s, e in spans):
-            continue
-        lo, hi = max(a - 1, 0), min(b + 2, nx)
-        coords = []
-        for (verts, _), (s, e) in zip(pieces, spans, strict=True):
-            idx = np.empty((e - s, 3))
-            _k.index_coords_kernel(verts[s:e], vol.origin, vol.spacing, float(lo), whole - [lo, 0, 0], idx)
-            coords.append(idx)
-        used = np.concatenate([c for c in coords if len(c)])
-        j0, k0 = (max(int(used[:, ax].min()) - 1, 0) for ax in (1, 2))
-        j1, k1 = (min(int(np.ceil(used[:, ax].max())) + 2, n) for ax, n in ((1, ny), (2, nz)))
-        grad = gradient(Volume(data[lo:hi, j0:j1, k0:k1], spacing=vol.spacing))
-        for idx, normals, (s, e) in zip(coords, out, spans, strict=True):
-            if s == e:
-                continue
-            idx[:, 1] -= j0
-            idx[:, 2] -= k0
-            component = np.empty(e - s)
-            for axis in range(3):
-                _fields_kernels.trilinear_kernel(grad[..., axis], idx, 0.0, component)
-                normals[s:e, axis] = component
-    for normals in out:
-        _k.normalize_kernel(normals)
-    return out
+    return verts, faces, normals if with_normals else None, zeros
 
 
 def edge_vertex(p0, p1, v0, v1, iso) -> np.ndarray:
@@ -256,7 +223,8 @@ def marching_cubes(volume, iso, *, method: str = "decider", normals: bool = True
         How ambiguous faces are cut (see the module docstring). Default 'decider'.
     normals : bool, optional
         Compute vertex normals from the trilinearly interpolated central-difference gradient
-        (unit length, pointing toward higher values). Default True.
+        (unit length, pointing toward higher values; see the module docstring). They add 15-50 % to
+        the extraction's time (measured at 256^3) and no memory beyond their own array. Default True.
     spacing, origin : float or sequence of 3 floats, optional
         Grid geometry for a plain array (not allowed with a Volume, which carries its own).
 
@@ -285,13 +253,12 @@ def marching_cubes(volume, iso, *, method: str = "decider", normals: bool = True
         raise TypeError(f"normals must be True or False, got {type(normals).__name__}")
     isos, single = _as_isos(iso)
     tables = kernel_tables(method)
-    with _threads_for(vol.data.size):
-        raw = [_extract(vol, value, tables) for value in isos]
-        grads = _gradient_normals(vol, [(v, vf) for v, _, vf in raw]) if normals else [None] * len(raw)
     meshes = []
-    for (verts, faces, _), nrm in zip(raw, grads, strict=True):
-        mesh = Mesh._trusted(verts, faces, nrm)
-        if nrm is not None:
-            _fill_flat_normals(mesh)
-        meshes.append(mesh)
+    with _threads_for(vol.data.size):
+        for value in isos:
+            verts, faces, nrm, zeros = _extract(vol, value, tables, bool(normals))
+            mesh = Mesh._trusted(verts, faces, nrm)
+            if zeros:
+                _fill_flat_normals(mesh)
+            meshes.append(mesh)
     return meshes[0] if single else meshes
