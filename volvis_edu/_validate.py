@@ -16,6 +16,7 @@ __all__ = [
     "as_choice",
     "as_field",
     "as_finite_scalar",
+    "as_iso_values",
     "as_points",
     "as_positive_int",
     "as_positive_vector",
@@ -125,6 +126,22 @@ def as_finite_scalar(value, name: str) -> float:
     if not np.isfinite(value):
         raise ValueError(f"{name} must be finite, got {value}")
     return value
+
+
+def as_iso_values(iso, name: str = "iso") -> tuple[list[float], bool]:
+    """One iso-value or several: ``(values, single)``, ``single`` True when ``iso`` was a number.
+
+    Extractors that accept ``iso=0.5`` as well as ``iso=[0.2, 0.5]`` return one mesh or a list.
+    """
+    if isinstance(iso, numbers.Real | np.number) or (isinstance(iso, np.ndarray) and iso.ndim == 0):
+        return [as_finite_scalar(iso, name)], True
+    try:
+        values = list(iso)
+    except TypeError:
+        raise TypeError(f"{name} must be a number or a sequence of numbers, got {_describe(iso)}") from None
+    if not values:
+        raise ValueError(f"{name} is an empty sequence; give at least one iso-value")
+    return [as_finite_scalar(v, f"{name}[{n}]") for n, v in enumerate(values)], False
 
 
 def as_choice(value, choices: Sequence[str], name: str) -> str:

@@ -46,7 +46,6 @@ duplicate triangles.
 
 from __future__ import annotations
 
-from contextlib import contextmanager
 from functools import cache
 from itertools import permutations
 from numbers import Real
@@ -56,7 +55,8 @@ import numpy as np
 
 from . import _fields_kernels
 from . import _tetrahedra_kernels as _k
-from ._validate import as_finite_scalar
+from ._threads import serial_below
+from ._validate import as_finite_scalar, as_iso_values
 from .cubes._kernels import edge_fraction
 from .cubes.table import CORNERS
 from .fields import Volume, as_volume, gradient
@@ -101,8 +101,6 @@ EDGE_TYPES = np.array(
     dtype=np.int64,
 )
 
-# Below this many samples the kernels run on one thread (starting a parallel region costs more).
-_PARALLEL_FROM = 1 << 18
 # Gradient samples held at once for the normals (a few x-slabs, never the whole field's gradient).
 _SLAB_SAMPLES = 1 << 21
 
@@ -436,31 +434,6 @@ def _cell_tables(split: int, flip: bool):
     return mode, start, np.ascontiguousarray(np.array(keys, dtype=np.int64).reshape(-1, 3, 4))
 
 
-@contextmanager
-def _threads_for(n_samples: int):
-    if n_samples >= _PARALLEL_FROM:
-        yield
-        return
-    before = numba.get_num_threads()
-    numba.set_num_threads(1)
-    try:
-        yield
-    finally:
-        numba.set_num_threads(before)
-
-
-def _isos(iso):
-    if isinstance(iso, Real | np.number) or (isinstance(iso, np.ndarray) and iso.ndim == 0):
-        return [as_finite_scalar(iso, "iso")], True
-    try:
-        values = list(iso)
-    except TypeError:
-        raise TypeError(f"iso must be a number or a sequence of numbers, got {type(iso).__name__}") from None
-    if not values:
-        raise ValueError("iso is an empty sequence; give at least one iso-value")
-    return [as_finite_scalar(v, f"iso[{n}]") for n, v in enumerate(values)], False
-
-
 def _chunks(n_planes: int, n_chunks: int) -> np.ndarray:
     """Plane boundaries of the slabs the kernels run in parallel (the result does not depend on them)."""
     return np.unique(np.linspace(0, n_planes, min(n_planes, n_chunks) + 1).astype(np.int64))
@@ -578,9 +551,9 @@ def marching_tetrahedra(
     split = _as_split(split)
     normals = _as_bool(normals, "normals")
     flip = _as_bool(flip, "flip")
-    isos, single = _isos(iso)
+    isos, single = as_iso_values(iso)
     meshes = []
-    with _threads_for(vol.data.size):
+    with serial_below(vol.data.size):
         for value in isos:
             verts, faces, vert_first = _extract(vol, value, split, flip)
             nrm = _gradient_normals(vol, verts, vert_first) if normals else None

@@ -45,14 +45,13 @@ area-weighted mean of the normals of the triangles around the vertex instead.
 
 from __future__ import annotations
 
-from contextlib import contextmanager
 from functools import cache
-from numbers import Real
 
 import numba
 import numpy as np
 
-from .._validate import as_choice, as_finite_scalar
+from .._threads import serial_below
+from .._validate import as_choice, as_finite_scalar, as_iso_values
 from ..fields import Volume, as_volume
 from ..mesh import Mesh
 from . import _kernels as _k
@@ -71,23 +70,6 @@ from .table import (
 __all__ = ["METHODS", "edge_vertex", "kernel_tables", "marching_cubes"]
 
 METHODS = ("decider", "consistent", "classic")
-
-# Below this many samples the kernels run on one thread: starting a parallel region costs more
-# than the work (milliseconds when the machine is busy, e.g. with the OpenMP threading layer).
-_PARALLEL_FROM = 1 << 18
-
-
-@contextmanager
-def _threads_for(n_samples: int):
-    if n_samples >= _PARALLEL_FROM:
-        yield
-        return
-    before = numba.get_num_threads()
-    numba.set_num_threads(1)
-    try:
-        yield
-    finally:
-        numba.set_num_threads(before)
 
 
 def _flat_table(polygons_per_config):
@@ -125,18 +107,6 @@ def _sub_centres(tables) -> np.ndarray:
     _, _, _, tri_start, tri_edges = tables
     first = tri_edges[np.minimum(tri_start[:-1], len(tri_edges) - 1), 0]
     return ((first == CENTRE) & (tri_start[1:] > tri_start[:-1])).astype(np.int64)
-
-
-def _as_isos(iso):
-    if isinstance(iso, Real | np.number) or (isinstance(iso, np.ndarray) and iso.ndim == 0):
-        return [as_finite_scalar(iso, "iso")], True
-    try:
-        values = list(iso)
-    except TypeError:
-        raise TypeError(f"iso must be a number or a sequence of numbers, got {type(iso).__name__}") from None
-    if not values:
-        raise ValueError("iso is an empty sequence; give at least one iso-value")
-    return [as_finite_scalar(v, f"iso[{n}]") for n, v in enumerate(values)], False
 
 
 def _chunks(work: np.ndarray, n_chunks: int) -> np.ndarray:
@@ -251,10 +221,10 @@ def marching_cubes(volume, iso, *, method: str = "decider", normals: bool = True
     method = as_choice(method, METHODS, "method")
     if not isinstance(normals, bool | np.bool_):
         raise TypeError(f"normals must be True or False, got {type(normals).__name__}")
-    isos, single = _as_isos(iso)
+    isos, single = as_iso_values(iso)
     tables = kernel_tables(method)
     meshes = []
-    with _threads_for(vol.data.size):
+    with serial_below(vol.data.size):
         for value in isos:
             verts, faces, nrm, zeros = _extract(vol, value, tables, bool(normals))
             mesh = Mesh._trusted(verts, faces, nrm)
