@@ -425,22 +425,75 @@ def test_world_coordinates_follow_origin_and_spacing():
 # -- normals ------------------------------------------------------------------------------------
 
 
-def test_normals_are_the_interpolated_gradient():
+def reference_normals(data, iso, split, *, spacing=(1, 1, 1), origin=(0, 0, 0)):
+    """Each reference vertex's normal, NumPy only: the gradients (np.gradient: central inside,
+    one-sided on the border) at its edge's two samples, blended by its fraction t, normalised.
+
+    Returns the positions, the normals (zero rows where the blend vanishes) and the same blend
+    with t and 1 - t swapped (what a mix-up of the two ends would give).
+    """
+    data = np.asarray(data, dtype=np.float64)
+    position, _ = reference_marching_tetrahedra(data, iso, split, spacing=spacing, origin=origin)
+    grad = np.stack(np.gradient(data, *spacing), axis=-1)
+    keys = list(position)
+    a, b = (np.array([key[n] for key in keys]) for n in (0, 1))
+    va, vb = data[tuple(a.T)], data[tuple(b.T)]
+    t = np.clip((iso - va) / (vb - va), TIE_OFFSET, 1 - TIE_OFFSET)[:, None]
+    ga, gb = grad[tuple(a.T)], grad[tuple(b.T)]
+
+    def unit(g):
+        length = np.linalg.norm(g, axis=1, keepdims=True)
+        return np.divide(g, length, out=np.zeros_like(g), where=length > 0)
+
+    return np.array([position[k] for k in keys]), unit((1 - t) * ga + t * gb), unit(t * ga + (1 - t) * gb)
+
+
+def matched(mesh, ref_positions):
+    """For each mesh vertex, the reference vertex at its place (asserting a one-to-one match)."""
+    dist = np.linalg.norm(mesh.vertices.astype(float)[:, None, :] - ref_positions[None, :, :], axis=-1)
+    match = dist.argmin(axis=1)
+    assert dist[np.arange(len(match)), match].max() < 2e-6
+    assert len(set(match.tolist())) == len(ref_positions)
+    return match
+
+
+@pytest.mark.parametrize("split", SPLITS)
+def test_normals_blend_the_gradients_of_the_edge_ends_by_the_vertex_fraction(split):
+    vol = dg.smooth_noise(size=(11, 9, 10), seed=4, sigma=1.5)
+    geometry = dict(spacing=(0.5, 1.0, 0.75), origin=(1.0, -2.0, 0.5))
+    mesh = marching_tetrahedra(vol.data, 0.1, split=split, **geometry)
+    pts, want, swapped = reference_normals(vol.data, 0.1, split, **geometry)
+    match = matched(mesh, pts)
+    np.testing.assert_allclose(mesh.normals, want[match], atol=2e-5)
+    # the data are not symmetric enough to hide a swap of t and 1 - t: that blend is far off
+    assert np.abs(mesh.normals - swapped[match]).max() > 0.05
+
+
+def test_normals_on_cube_edges_are_the_trilinear_gradient():
+    # on a cube edge the blend of the two end gradients IS the trilinear interpolant of the
+    # gradient volume (marching cubes' definition); on the diagonals the definitions differ
     vol = dg.smooth_noise(size=12, seed=4, sigma=1.5)
     mesh = marching_tetrahedra(vol, 0.1, split=5)
+    idx = (mesh.vertices.astype(float) - vol.origin) / vol.spacing
+    on_cube_edge = (np.abs(idx - np.round(idx)) > 1e-4).sum(axis=1) == 1
+    assert on_cube_edge.sum() > 50 and (~on_cube_edge).sum() > 50
     grad = gradient(vol)
     pts = mesh.vertices.astype(float)
     g = np.stack([trilinear(vol.with_data(grad[..., a]), pts) for a in range(3)], axis=1)
     g /= np.linalg.norm(g, axis=1, keepdims=True)
-    np.testing.assert_allclose(mesh.normals, g, atol=2e-5)
+    np.testing.assert_allclose(mesh.normals[on_cube_edge], g[on_cube_edge], atol=2e-5)
+    assert np.abs(mesh.normals[~on_cube_edge] - g[~on_cube_edge]).max() > 1e-3
 
 
-def test_normals_from_slabs_are_the_same(monkeypatch):
-    vol = dg.smooth_noise(size=(20, 9, 10), seed=5, sigma=1.5)
-    whole = marching_tetrahedra(vol, 0.0)
-    monkeypatch.setattr(MT, "_SLAB_SAMPLES", 3 * 9 * 10)  # three planes per slab
-    slabs = marching_tetrahedra(vol, 0.0)
-    np.testing.assert_allclose(slabs.normals, whole.normals, atol=1e-6)
+def test_normals_do_not_depend_on_how_planes_are_split_between_threads(monkeypatch):
+    vol = dg.smooth_noise(size=(23, 9, 11), seed=5, sigma=1.5)
+    split_planes = MT._chunks
+    for split in SPLITS:
+        monkeypatch.setattr(MT, "_chunks", lambda n, parts: split_planes(n, 17))
+        many = marching_tetrahedra(vol, 0.0, split=split)
+        monkeypatch.setattr(MT, "_chunks", lambda n, parts: split_planes(n, 1))
+        single = marching_tetrahedra(vol, 0.0, split=split)
+        np.testing.assert_array_equal(single.normals, many.normals)
 
 
 def test_face_winding_agrees_with_the_gradient_normals():
@@ -463,11 +516,21 @@ def test_normals_stay_unit_vectors_beside_flat_samples():
     np.testing.assert_allclose(np.linalg.norm(mesh.normals, axis=1), 1.0, atol=1e-5)
 
 
-def test_a_vanishing_gradient_falls_back_to_face_normals(monkeypatch):
-    vol = dg.sphere(size=10)
-    expected = marching_tetrahedra(vol, 0.0, normals=False).vertex_normals_from_faces()
-    monkeypatch.setattr(MT, "_gradient_normals", lambda vol, verts, first: np.zeros_like(verts))
-    np.testing.assert_allclose(marching_tetrahedra(vol, 0.0).normals, expected, atol=1e-6)
+@pytest.mark.parametrize("split", SPLITS)
+def test_a_vanishing_gradient_falls_back_to_face_normals(split):
+    # Samples 1 0 1 0 along x, constant along y and z: the two inner planes have zero central
+    # differences, so the vertices between them get a zero blend; those beside the border
+    # planes (one-sided differences) do not.
+    data = np.zeros((4, 4, 3))
+    data[0::2] = 1.0
+    mesh = marching_tetrahedra(data, 0.5, split=split)
+    pts, want, _ = reference_normals(data, 0.5, split)
+    want = want[matched(mesh, pts)]
+    zero = ~want.any(axis=1)
+    assert zero.any() and (~zero).any()
+    np.testing.assert_allclose(mesh.normals[zero], mesh.vertex_normals_from_faces()[zero], atol=1e-6)
+    np.testing.assert_allclose(mesh.normals[~zero], want[~zero], atol=1e-6)
+    np.testing.assert_allclose(np.linalg.norm(mesh.normals, axis=1), 1.0, atol=1e-5)
 
 
 # -- interface ---------------------------------------------------------------------------------

@@ -24,12 +24,18 @@ of cells the triangles; prefix sums give every plane's first vertex and every la
 triangle. Pass 2 (:func:`emit_kernel`) numbers the edges of the two planes of a layer in the
 same order, writes their vertices, and looks each triangle corner's vertex up by its key: one
 vertex per edge, shared by every tetrahedron around it.
+
+Normals. Pass 2 writes each vertex's normal next to it: the central-difference gradients
+(:func:`volvis_edu._fields_kernels.central_difference`) of its edge's two samples, blended with
+the vertex's own fraction ``t`` and scaled to unit length (:func:`volvis_edu.cubes._kernels._unit`,
+as in marching cubes). No volume of gradients is made.
 """
 
 import numpy as np
 from numba import njit, prange
 
-from .cubes._kernels import edge_fraction
+from ._fields_kernels import central_difference
+from .cubes._kernels import _unit, edge_fraction
 
 #: Number of edge types (rows of ``edge_types``).
 N_TYPES = 10
@@ -53,14 +59,20 @@ def _row_codes(p, q, j, codes):
 
 
 @njit(cache=True)
-def _plane_edges(data, iso, i, p, q, mode, edge_types, first, ids, number, write, verts, origin, spacing):
+def _plane_edges(
+    data, iso, i, p, q, mode, edge_types, first, ids, number, write,
+    verts, normals, with_normals, origin, spacing,
+):  # fmt: skip
     """Count (``number`` False) or number from ``first`` on the intersected edges keyed in plane i.
 
     ``p``, ``q``: the classified planes i and i + 1. Numbering fills ``ids[t, j, k]``; ``write``
-    also writes the vertices. The order (type, j, k) is the same in both passes.
+    also writes the vertices (and, ``with_normals``, their normals). The order (type, j, k) is the
+    same in both passes. Returns the next free vertex number and how many normals written are zero.
     """
     nx, ny, nz = data.shape
+    shade = write and with_normals
     n = first
+    zeros = 0
     for t in range(N_TYPES):
         if (mode == 0 and (t == 4 or t == 6 or t == 8)) or (mode != 0 and t == 9):
             continue  # the 6-split has no anti diagonals; the 5-split no cube diagonal
@@ -97,16 +109,22 @@ def _plane_edges(data, iso, i, p, q, mode, edge_types, first, ids, number, write
                     continue
                 ids[t, j, k] = n
                 if write:
-                    _write_vertex(
-                        verts, n, data, iso, i + sx, j + sy, k + sz, i + ex, j + ey, k + ez, origin, spacing
-                    )
+                    zeros += _write_vertex(
+                        verts, normals, shade, n, data, iso,
+                        i + sx, j + sy, k + sz, i + ex, j + ey, k + ez, origin, spacing,
+                    )  # fmt: skip
                 n += 1
-    return n
+    return n, zeros
 
 
 @njit(cache=True, inline="always")
-def _write_vertex(verts, n, data, iso, si, sj, sk, ei, ej, ek, origin, spacing):
-    """The vertex of the edge from sample (si, sj, sk) to (ei, ej, ek): linear interpolation."""
+def _write_vertex(verts, normals, shade, n, data, iso, si, sj, sk, ei, ej, ek, origin, spacing):
+    """The vertex of the edge from sample (si, sj, sk) to (ei, ej, ek): linear interpolation.
+
+    With ``shade`` also its normal: the two samples' gradients blended with the same fraction,
+    ``(1 - f) grad(start) + f grad(end)``, the gradient's linear interpolant along the edge (on
+    a cube edge this is the trilinear one). Returns 1 when that blend is zero, else 0.
+    """
     f = edge_fraction(float(data[si, sj, sk]), float(data[ei, ej, ek]), iso)
     start = (si, sj, sk)
     end = (ei, ej, ek)
@@ -122,6 +140,13 @@ def _write_vertex(verts, n, data, iso, si, sj, sk, ei, ej, ek, origin, spacing):
             verts[n, a] = np.nextafter(lo, hi)
         elif verts[n, a] == hi:
             verts[n, a] = np.nextafter(hi, lo)
+    if not shade:
+        return 0
+    hx, hy, hz = spacing[0], spacing[1], spacing[2]
+    g0x, g0y, g0z = central_difference(data, si, sj, sk, hx, hy, hz)
+    g1x, g1y, g1z = central_difference(data, ei, ej, ek, hx, hy, hz)
+    s = 1.0 - f
+    return _unit(normals, n, s * g0x + f * g1x, s * g0y + f * g1y, s * g0z + f * g1z)
 
 
 @njit(cache=True, parallel=True)
@@ -134,16 +159,18 @@ def count_kernel(
         p = np.empty((ny, nz), dtype=np.uint8)  # plane i
         q = np.zeros((ny, nz), dtype=np.uint8)  # plane i + 1
         codes = np.empty(nz, dtype=np.uint8)
-        ids = np.empty((1, 1, 1), dtype=np.int64)  # neither is touched when counting
+        ids = np.empty((1, 1, 1), dtype=np.int64)  # none of these is touched when counting
         verts = np.empty((1, 3), dtype=np.float32)
+        normals = np.empty((1, 3), dtype=np.float32)
         _classify_plane(data, chunks[chunk], iso, p)
         for i in range(chunks[chunk], chunks[chunk + 1]):
             last = i + 1 == nx
             if not last:
                 _classify_plane(data, i + 1, iso, q)
             plane_vertices[i] = _plane_edges(
-                data, iso, i, p, q, mode, edge_types, 0, ids, False, False, verts, origin, spacing
-            )
+                data, iso, i, p, q, mode, edge_types, 0, ids, False, False,
+                verts, normals, False, origin, spacing,
+            )[0]  # fmt: skip
             if last:
                 break
             for j in range(ny - 1):
@@ -164,10 +191,12 @@ def count_kernel(
 @njit(cache=True, parallel=True)
 def emit_kernel(
     data, iso, chunks, mode, edge_types, cell_start, cell_keys,
-    vert_first, tri_first, row_triangles, origin, spacing, verts, faces,
+    vert_first, tri_first, row_triangles, origin, spacing, verts, faces, normals, with_normals,
 ):  # fmt: skip
-    """Pass 2: vertices and triangles, each chunk of planes [chunks[c], chunks[c+1]) in parallel."""
+    """Pass 2: vertices, triangles and (``with_normals``) normals, each chunk of planes
+    [chunks[c], chunks[c+1]) in parallel. Returns how many normals are zero (flat spots)."""
     nx, ny, nz = data.shape
+    zeros = np.zeros(len(chunks) - 1, dtype=np.int64)  # per chunk: no reduction across threads
     for chunk in prange(len(chunks) - 1):
         a = chunks[chunk]
         b = chunks[chunk + 1]
@@ -181,22 +210,10 @@ def emit_kernel(
         _classify_plane(data, a, iso, p)
         if a + 1 < nx:
             _classify_plane(data, a + 1, iso, q)
-        _plane_edges(
-            data,
-            iso,
-            a,
-            p,
-            q,
-            mode,
-            edge_types,
-            vert_first[a],
-            ids[lower],
-            True,
-            True,
-            verts,
-            origin,
-            spacing,
-        )
+        _, local_zeros = _plane_edges(
+            data, iso, a, p, q, mode, edge_types, vert_first[a], ids[lower], True, True,
+            verts, normals, with_normals, origin, spacing,
+        )  # fmt: skip
         for i in range(a, b):
             if i + 1 == nx:
                 break
@@ -204,10 +221,11 @@ def emit_kernel(
             # when i + 1 == b: number its edges (the same numbers that chunk gives them), write nothing.
             if i + 2 < nx:
                 _classify_plane(data, i + 2, iso, r)
-            _plane_edges(
+            _, upper_zeros = _plane_edges(
                 data, iso, i + 1, q, r, mode, edge_types, vert_first[i + 1], ids[1 - lower], True, i + 1 < b,
-                verts, origin, spacing,
+                verts, normals, with_normals, origin, spacing,
             )  # fmt: skip
+            local_zeros += upper_zeros
             f = tri_first[i]
             for j in range(ny - 1):
                 if row_triangles[i, j] == 0:
@@ -227,3 +245,5 @@ def emit_kernel(
                         f += 1
             p, q, r = q, r, p
             lower = 1 - lower
+        zeros[chunk] = local_zeros
+    return zeros.sum()

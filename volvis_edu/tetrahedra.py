@@ -42,6 +42,17 @@ vertex (linear interpolation, :func:`volvis_edu.cubes._kernels.edge_fraction`, t
 marching cubes uses), a corner equal to the iso-value counts as above, and no vertex comes closer
 than 1e-6 of its edge to a sample, so integer data at an integer iso-value gives no zero-area or
 duplicate triangles.
+
+Normals. A vertex on the edge from sample a to sample b, at fraction ``t`` of it, gets the
+normal ``(1 - t) grad(a) + t grad(b)`` scaled to unit length, with grad the central-difference
+gradient of the samples (:func:`volvis_edu.gradient`: one-sided differences on the volume's
+border); it points toward higher values. This is the gradient's linear interpolation along the
+tetrahedron's edge, consistent with the piecewise-linear field inside each tetrahedron. On a cube
+edge it equals the trilinearly interpolated gradient of :func:`volvis_edu.marching_cubes`; on a
+face or body diagonal it does not (the trilinear blend there also weighs the cell's other
+corners). The second kernel pass writes each normal next to its vertex: no volume of gradients
+is made. Where the blend is exactly zero (flat data at a tie) the normal is the area-weighted
+mean of the normals of the triangles around the vertex instead.
 """
 
 from __future__ import annotations
@@ -53,13 +64,13 @@ from numbers import Real
 import numba
 import numpy as np
 
-from . import _fields_kernels
 from . import _tetrahedra_kernels as _k
 from ._threads import serial_below
 from ._validate import as_finite_scalar, as_iso_values
 from .cubes._kernels import edge_fraction
+from .cubes.extract import _fill_flat_normals
 from .cubes.table import CORNERS
-from .fields import Volume, as_volume, gradient
+from .fields import Volume, as_volume
 from .mesh import Mesh
 
 __all__ = [
@@ -100,9 +111,6 @@ EDGE_TYPES = np.array(
     ],
     dtype=np.int64,
 )
-
-# Gradient samples held at once for the normals (a few x-slabs, never the whole field's gradient).
-_SLAB_SAMPLES = 1 << 21
 
 
 def _orientation(points) -> float:
@@ -439,8 +447,8 @@ def _chunks(n_planes: int, n_chunks: int) -> np.ndarray:
     return np.unique(np.linspace(0, n_planes, min(n_planes, n_chunks) + 1).astype(np.int64))
 
 
-def _extract(vol: Volume, iso: float, split: int, flip: bool):
-    """Vertices, faces and the first vertex of every x-plane (vertices are grouped by plane)."""
+def _extract(vol: Volume, iso: float, split: int, flip: bool, with_normals: bool):
+    """Vertices, faces, normals (None without ``with_normals``) and how many normals are zero."""
     data = vol.data
     nx, ny, _ = data.shape
     mode, cell_start, cell_keys = _cell_tables(split, flip)
@@ -464,45 +472,14 @@ def _extract(vol: Volume, iso: float, split: int, flip: bool):
     n_vertices, n_triangles = int(vert_first[-1]), int(tri_first[-1])
     verts = np.empty((n_vertices, 3), dtype=np.float32)
     faces = np.empty((n_triangles, 3), dtype=np.int32 if n_vertices < 2**31 else np.int64)
+    normals = np.empty((n_vertices if with_normals else 0, 3), dtype=np.float32)
+    zeros = 0
     if n_triangles:
-        _k.emit_kernel(
-            data, iso, chunks, mode, EDGE_TYPES, cell_start, cell_keys,
-            vert_first, tri_first, row_triangles, vol.origin, vol.spacing, verts, faces,
+        zeros = _k.emit_kernel(
+            data, iso, chunks, mode, EDGE_TYPES, cell_start, cell_keys, vert_first, tri_first,
+            row_triangles, vol.origin, vol.spacing, verts, faces, normals, with_normals,
         )  # fmt: skip
-    return verts, faces, vert_first
-
-
-def _gradient_normals(vol: Volume, verts: np.ndarray, vert_first: np.ndarray) -> np.ndarray:
-    """The central-difference gradient (:func:`volvis_edu.gradient`), trilinearly interpolated at
-    each vertex, one slab of x-planes at a time (with one plane more on each side, so that the
-    samples used get true central differences)."""
-    data = vol.data
-    nx, ny, nz = data.shape
-    normals = np.zeros((len(verts), 3), dtype=np.float32)
-    step = max(1, _SLAB_SAMPLES // (ny * nz))
-    upper = np.array([nx - 1, ny - 1, nz - 1], dtype=np.float64)
-    for a in range(0, nx, step):
-        b = min(a + step, nx)
-        s, e = vert_first[a], vert_first[b]
-        if s == e:
-            continue
-        lo, hi = max(a - 1, 0), min(b + 2, nx)
-        # fractional grid indices, relative to plane lo (clamped: float32 rounding may put a
-        # vertex a hair outside the grid)
-        idx = verts[s:e].astype(np.float64)
-        idx -= vol.origin
-        idx /= vol.spacing
-        idx[:, 0] -= lo
-        np.clip(idx, 0.0, upper - [lo, 0, 0], out=idx)
-        np.minimum(idx[:, 0], hi - 1 - lo, out=idx[:, 0])
-        grad = gradient(Volume(data[lo:hi], spacing=vol.spacing))
-        component = np.empty(e - s)
-        for axis in range(3):
-            _fields_kernels.trilinear_kernel(grad[..., axis], idx, 0.0, component)
-            normals[s:e, axis] = component
-    length = np.sqrt(np.einsum("ij,ij->i", normals, normals))[:, None]
-    np.divide(normals, length, out=normals, where=length > 0)
-    return normals
+    return verts, faces, normals if with_normals else None, zeros
 
 
 def marching_tetrahedra(
@@ -519,8 +496,12 @@ def marching_tetrahedra(
     split : {6, 5}, optional
         Tetrahedra per cube (see the module docstring). Default 6.
     normals : bool, optional
-        Vertex normals from the trilinearly interpolated central-difference gradient (unit
-        length, toward higher values), as in :func:`volvis_edu.marching_cubes`. Default True.
+        Vertex normals: the central-difference gradients of the two samples of the vertex's
+        edge, blended with the vertex's fraction ``t`` along it, ``(1 - t) grad(a) + t grad(b)``,
+        and scaled to unit length (toward higher values). That is the gradient's linear
+        interpolation along the tetrahedron's edge; on cube edges it equals the trilinear
+        interpolation of :func:`volvis_edu.marching_cubes`, on face and body diagonals it does
+        not (see the module docstring). Default True.
     flip : bool, optional
         5-split only: alternate the split from cell to cell (checkerboard) so that neighbouring
         cubes cut their shared face along the same diagonal. ``False`` exists to show the cracks
@@ -555,13 +536,9 @@ def marching_tetrahedra(
     meshes = []
     with serial_below(vol.data.size):
         for value in isos:
-            verts, faces, vert_first = _extract(vol, value, split, flip)
-            nrm = _gradient_normals(vol, verts, vert_first) if normals else None
+            verts, faces, nrm, zeros = _extract(vol, value, split, flip, normals)
             mesh = Mesh._trusted(verts, faces, nrm)
-            if nrm is not None:
-                # where the gradient vanishes (a flat spot exactly at a tie): the faces' normals
-                flat = ~nrm.any(axis=1)
-                if flat.any():
-                    nrm[flat] = mesh.vertex_normals_from_faces()[flat]
+            if zeros:
+                _fill_flat_normals(mesh)
             meshes.append(mesh)
     return meshes[0] if single else meshes
