@@ -1,37 +1,47 @@
 """Ray casting: volvis_edu.render against VTK's CPU ray caster and the vectorised NumPy peer.
 
 Every contender renders the same volume with the same transfer function, camera, image size and
-step (0.5 voxel, opacity corrected, linear interpolation, early termination), in this process:
+step (0.5 voxel, opacity corrected per unit distance of one voxel, trilinear interpolation), in
+this process, and stops a ray where VTK's fixed-point mapper does (accumulated opacity above
+1 - 255/32767, about 0.9922):
 
-- ``volvis_edu.render`` on a prepared volume (gradient and empty-space blocks kept between frames,
-  as VTK keeps its own);
+- ``volvis_edu.render`` on a prepared volume (gradient, normal codes and empty-space blocks kept
+  between frames, as VTK keeps its own);
 - ``vtk fixed_point``: pyvista ``add_volume(..., mapper="fixed_point")`` with the converted transfer
-  function (``TransferFunction.to_pyvista``), offscreen, automatic sample-distance adjustment off;
-  the time of ``render_window.Render()`` after a warm-up render;
+  function (``TransferFunction.to_pyvista``), offscreen, automatic sample-distance adjustment off
+  (``SetAutoAdjustSampleDistances(False)``, sample distance 0.5 voxel, image sample distance 1:
+  one ray per pixel); the time of ``render_window.Render()`` after a warm-up render, with the
+  camera turned by 0.001 degree before each frame so that every timed frame is cast anew;
 - ``numpy ray caster``: ``render(..., engine="numpy")``, all rays one step at a time.
 
 Sizes: ``tiny`` 32^3 at 64^2 (the smoke test), ``small`` 128^3 at 512^2, ``full`` 256^3 at 512^2.
-``python -m benchmarks.cases_rendering --size small`` prints the runner's table plus samples per
-second and the first frame's time in a fresh process (compiled kernels loaded from Numba's cache,
-and compiled from scratch).
+``python -m benchmarks.cases_rendering --size small`` times ours and VTK alternately (the machine
+may be shared: the ratio within one run is what counts), prints wall and CPU times (CPU time is
+that of all threads of this process), samples per second and the first frame's time in a fresh
+process (compiled kernels loaded from Numba's cache, and compiled from scratch).
 """
 
 from __future__ import annotations
 
 import argparse
 import os
+import statistics
 import subprocess
 import sys
 import tempfile
+import time
 
 import datasets_gen
-from benchmarks.runner import CASES, case, format_table, run_case
+from benchmarks.runner import CASES, case
 from volvis_edu import Camera, TransferFunction, render
 from volvis_edu.rendering.raycast import prepare
 
 GRID = {"tiny": 32, "small": 128, "full": 256}
 IMAGE = {"tiny": (64, 64), "small": (512, 512), "full": (512, 512)}
 STEP = 0.5
+#: VTK's fixed-point ray caster stops a ray once its remaining transparency, in 15-bit fixed
+#: point, drops below 0xff (vtkFixedPointVolumeRayCastHelper.h).
+VTK_EARLY_STOP = 1.0 - 255 / 32767
 
 #: Air and noise transparent, soft tissue a faint fog, blood and bone stronger (no gradient opacity:
 #: VTK measures gradient magnitudes in its own units).
@@ -90,7 +100,16 @@ def _vtk_contender(volume, tf, camera, size, shade: bool):
     plotter.background_color = "black"
     plotter.show(auto_close=False)
     window = plotter.render_window
-    return window.Render
+    vtk_camera = plotter.renderer.GetActiveCamera()
+    turn = [1e-3]
+
+    def frame():
+        # A camera turned by a thousandth of a degree: the same picture, but a new frame to cast.
+        vtk_camera.Azimuth(turn[0])
+        turn[0] = -turn[0]
+        window.Render()
+
+    return frame
 
 
 def _make(dataset: str, mode: str):
@@ -103,12 +122,13 @@ def _make(dataset: str, mode: str):
             rv.gradient()  # computed once, as VTK computes its normals once
         n = nominal_samples(rv, tf, camera, image)
         label = f"{GRID[size]}^3 {image[0]}^2 {n / 1e6:.1f}M smp"
+        kw = dict(mode=mode, step=STEP, size=image, early_stop=VTK_EARLY_STOP)
+        if mode == "shaded":
+            rv.normals()  # computed once per volume, as VTK encodes its normals once
         contenders = {
-            "volvis_edu.render": lambda: render(rv, tf, camera, mode=mode, step=STEP, size=image),
+            "volvis_edu.render": lambda: render(rv, tf, camera, **kw),
             "vtk fixed_point": _vtk_contender(volume, tf, camera, image, shade=mode == "shaded"),
-            "numpy ray caster": lambda: render(
-                rv, tf, camera, mode=mode, step=STEP, size=image, engine="numpy"
-            ),
+            "numpy ray caster": lambda: render(rv, tf, camera, engine="numpy", **kw),
         }
         return label, contenders
 
@@ -147,26 +167,66 @@ def first_frame_seconds(cache_dir: str | None = None) -> tuple[float, float]:
     return imported, frames
 
 
+def _time(fn) -> tuple[float, float]:
+    """(wall, CPU) seconds of one call; CPU time counts every thread of this process."""
+    wall, cpu = time.perf_counter(), time.process_time()
+    fn()
+    return time.perf_counter() - wall, time.process_time() - cpu
+
+
+def alternate(contenders: dict, repeat: int) -> dict:
+    """Median (wall, CPU) seconds per contender, the contenders called in turn ``repeat`` times.
+
+    Taking turns spreads whatever else runs on the machine over all of them alike. Each is
+    called once first (compilation, caches). A contender that is much slower (the NumPy peer)
+    may be given fewer turns by passing it separately.
+    """
+    for fn in contenders.values():
+        fn()
+    times: dict[str, list] = {name: [] for name in contenders}
+    for _ in range(repeat):
+        for name, fn in contenders.items():
+            times[name].append(_time(fn))
+    return {
+        name: (statistics.median(t[0] for t in ts), statistics.median(t[1] for t in ts))
+        for name, ts in times.items()
+    }
+
+
 def main(argv=None) -> int:
     parser = argparse.ArgumentParser(prog="python -m benchmarks.cases_rendering", description=__doc__)
     parser.add_argument("--size", choices=tuple(GRID), default="small")
-    parser.add_argument("--repeat", type=int, default=3)
+    parser.add_argument("--repeat", type=int, default=7, help="turns of ours and VTK (default 7)")
+    parser.add_argument("--numpy-repeat", type=int, default=1, help="timed frames of the NumPy peer")
     parser.add_argument("cases", nargs="*", help="case names (default: every render_* case)")
     args = parser.parse_args(argv)
     names = args.cases or [name for name in CASES if name.startswith("render_")]
-    rows = []
+    print(f"load before: {os.getloadavg()[0]:.2f} (1-minute average; the machine has {os.cpu_count()} cores)")
+    header = (
+        f"{'case':<26} {'input':<26} {'contender':<18} {'wall ms':>8} {'CPU ms':>8} "
+        f"{'M smp/s':>8} {'ours faster (wall)':>19} {'(CPU)':>6}"
+    )
+    print(header)
+    print("-" * len(header))
     for name in names:
-        rows.extend(run_case(CASES[name], args.size, args.repeat))
-    print(format_table(rows))
-    print("\nvs ours: contender's median / ours (> 1 means ours is faster).\n")
-    print(f"{'case':<26} {'contender':<20} {'ms/frame':>10} {'M samples/s':>12}")
-    for r in rows:
-        if r["seconds"] is None:
-            continue
-        samples = float(r["input"].split()[-2].rstrip("M")) * 1e6
-        print(
-            f"{r['case']:<26} {r['contender']:<20} {r['seconds'] * 1e3:10.1f} {samples / r['seconds'] / 1e6:12.1f}"
-        )
+        label, contenders = CASES[name].make(args.size)
+        samples = float(label.split()[-2].rstrip("M")) * 1e6
+        peers = {k: v for k, v in contenders.items() if v is not None and k != "numpy ray caster"}
+        result = alternate(peers, args.repeat)
+        if contenders.get("numpy ray caster") is not None:
+            result |= alternate({"numpy ray caster": contenders["numpy ray caster"]}, args.numpy_repeat)
+        ours_wall, ours_cpu = result["volvis_edu.render"]
+        for contender, (wall, cpu) in result.items():
+            print(
+                f"{name:<26} {label:<26} {contender:<18} {wall * 1e3:8.1f} {cpu * 1e3:8.1f} "
+                f"{samples / wall / 1e6:8.1f} {wall / ours_wall:18.2f}x {cpu / ours_cpu:5.2f}x",
+                flush=True,
+            )
+    print(f"load after: {os.getloadavg()[0]:.2f}")
+    print(
+        "\nM smp/s: the samples asked for (every ray's slabs inside the box, before skipping and early"
+        "\ntermination) per wall-clock second. ours faster: contender's median / ours (> 1: ours is faster)."
+    )
     imported, warm = first_frame_seconds()
     with tempfile.TemporaryDirectory() as empty:
         _, cold = first_frame_seconds(empty)

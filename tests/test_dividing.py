@@ -8,8 +8,8 @@ import numpy as np
 import pytest
 
 import datasets_gen
-from volvis_edu import Volume, dividing_cubes
-from volvis_edu.dividing import ViewCamera, classify_subcell, render_points, shade, surface_normals
+from volvis_edu import Camera, Volume, dividing_cubes
+from volvis_edu.dividing import classify_subcell, render_points, shade, surface_normals
 
 CORNERS = np.array([(c & 1, (c >> 1) & 1, (c >> 2) & 1) for c in range(8)], dtype=np.float64)
 
@@ -84,14 +84,14 @@ def sorted_leaves(result, vol):
     return rows[np.lexsort(rows.T[::-1])]
 
 
-SIDE = ViewCamera((3.0, -2.0, 4.5), (3.0, 3.0, 3.0), view_up=(0.2, 0.1, 1.0), parallel_scale=3.4)
+SIDE = Camera((3.0, -2.0, 4.5), (3.0, 3.0, 3.0), view_up=(0.2, 0.1, 1.0), parallel_scale=3.4)
 
 
 @pytest.mark.parametrize(
     ("camera", "size", "max_level"),
     [
         (SIDE, (32, 24), None),
-        (ViewCamera((9.0, 8.0, 7.0), (3.0, 3.0, 3.0), projection="perspective", view_angle=40.0), 24, None),
+        (Camera((9.0, 8.0, 7.0), (3.0, 3.0, 3.0), projection="perspective", view_angle=40.0), 24, None),
         (SIDE, 48, 1),
     ],
 )
@@ -120,7 +120,7 @@ def test_points_lie_within_half_a_sub_cell_of_a_plane():
     x, y, z = vol.grid()
     a = np.array([0.3, 0.5, -0.8])
     plane = vol.with_data(a[0] * x + a[1] * y + a[2] * z + 0.1)
-    result = dividing_cubes(plane, 0.0, ViewCamera.fit(vol), 80)
+    result = dividing_cubes(plane, 0.0, Camera.fit(vol, azimuth=30, elevation=20), 80)
     distance = np.abs(result.points.astype(np.float64) @ a + 0.1) / np.linalg.norm(a)
     assert len(distance) > 1000
     assert (distance <= _sub_cell_half_diagonal(vol, result) + 1e-6).all()
@@ -129,7 +129,7 @@ def test_points_lie_within_half_a_sub_cell_of_a_plane():
 def test_points_lie_within_half_a_sub_cell_of_a_sphere():
     radius = 0.6
     vol = datasets_gen.sphere(size=40, radius=radius)
-    result = dividing_cubes(vol, 0.0, ViewCamera.fit(vol, azimuth=20, elevation=35), 160)
+    result = dividing_cubes(vol, 0.0, Camera.fit(vol, azimuth=20, elevation=35), 160)
     r = np.linalg.norm(result.points.astype(np.float64), axis=1)
     h = float(vol.spacing[0])
     # plus the trilinear interpolation error of |x| - r: at most (3 h^2 / 8) / |x| (its curvature)
@@ -140,7 +140,7 @@ def test_points_lie_within_half_a_sub_cell_of_a_sphere():
 
 def test_normals_are_unit_and_point_outward_for_both_inside_conventions():
     vol = datasets_gen.sphere(size=32)
-    cam = ViewCamera.fit(vol)
+    cam = Camera.fit(vol, azimuth=30, elevation=20)
     below = dividing_cubes(vol, 0.0, cam, 64)
     p = below.points.astype(np.float64)
     np.testing.assert_allclose(np.linalg.norm(below.normals, axis=1), 1.0, atol=1e-5)
@@ -159,7 +159,7 @@ def _pixel_radius(depth, width, height):
 def test_orthographic_silhouette_of_a_sphere_is_right_to_a_pixel_and_has_no_holes():
     radius, n = 0.6, 96
     vol = datasets_gen.sphere(size=40, radius=radius)
-    cam = ViewCamera((0.0, 0.0, 5.0), (0.0, 0.0, 0.0), view_up=(0.0, 1.0, 0.0), parallel_scale=1.0)
+    cam = Camera((0.0, 0.0, 5.0), (0.0, 0.0, 0.0), view_up=(0.0, 1.0, 0.0), parallel_scale=1.0)
     result = dividing_cubes(vol, 0.0, cam, n)
     dist, lit = _pixel_radius(result.depth, n, n)
     r_px = radius / (2.0 / n)
@@ -174,7 +174,7 @@ def test_orthographic_silhouette_of_a_sphere_is_right_to_a_pixel_and_has_no_hole
 def test_perspective_silhouette_of_a_sphere_is_right_to_a_pixel():
     radius, n, eye, angle = 0.6, 100, 3.0, 40.0
     vol = datasets_gen.sphere(size=40, radius=radius)
-    cam = ViewCamera((0.0, 0.0, eye), (0.0, 0.0, 0.0), view_up=(0.0, 1.0, 0.0), projection="perspective",
+    cam = Camera((0.0, 0.0, eye), (0.0, 0.0, 0.0), view_up=(0.0, 1.0, 0.0), projection="perspective",
                      view_angle=angle)  # fmt: skip
     result = dividing_cubes(vol, 0.0, cam, n)
     dist, lit = _pixel_radius(result.depth, n, n)
@@ -187,7 +187,7 @@ def test_perspective_silhouette_of_a_sphere_is_right_to_a_pixel():
 
 def test_the_point_count_grows_with_the_image_area():
     vol = datasets_gen.torus(size=24)
-    cam = ViewCamera.fit(vol, azimuth=10, elevation=50)
+    cam = Camera.fit(vol, azimuth=10, elevation=50)
     counts = [len(dividing_cubes(vol, 0.0, cam, n).points) for n in (32, 64, 128)]
     ratios = np.array(counts[1:]) / counts[:-1]
     assert ((ratios > 3) & (ratios < 5)).all(), counts  # one more halving per doubling: ~4x
@@ -195,7 +195,7 @@ def test_the_point_count_grows_with_the_image_area():
 
 def test_a_coarse_preview_covers_every_pixel_the_fine_image_covers():
     vol = datasets_gen.torus(size=20)
-    cam = ViewCamera.fit(vol, azimuth=30, elevation=40)
+    cam = Camera.fit(vol, azimuth=30, elevation=40)
     fine = dividing_cubes(vol, 0.0, cam, 64)
     for level in (0, 1):
         coarse = dividing_cubes(vol, 0.0, cam, 64, max_level=level)
@@ -205,7 +205,7 @@ def test_a_coarse_preview_covers_every_pixel_the_fine_image_covers():
 
 def test_nothing_in_view_gives_the_background():
     vol = datasets_gen.sphere(size=16)
-    away = ViewCamera((0.0, 0.0, 5.0), (0.0, 0.0, 10.0), view_up=(0, 1, 0), projection="perspective")
+    away = Camera((0.0, 0.0, 5.0), (0.0, 0.0, 10.0), view_up=(0, 1, 0), projection="perspective")
     result = dividing_cubes(vol, 0.0, away, 16, background=(0.0, 0.5, 1.0))
     assert len(result.points) == 0 and np.isinf(result.depth).all()
     np.testing.assert_allclose(result.image, np.broadcast_to([0.0, 0.5, 1.0], (16, 16, 3)))
@@ -218,7 +218,7 @@ def test_zbuffer_keeps_the_nearest_point_of_each_pixel():
     rng = np.random.default_rng(4)
     points = rng.uniform(-1, 1, size=(3000, 3))
     normals = surface_normals(rng.normal(size=(3000, 3)))
-    cam = ViewCamera((0.3, -4.0, 0.5), (0.0, 0.0, 0.0), parallel_scale=1.1)
+    cam = Camera((0.3, -4.0, 0.5), (0.0, 0.0, 0.0), parallel_scale=1.1)
     width, height = 20, 15
     image, depth = render_points(points, normals, cam, (width, height), specular=0.0)
     px, py, d = numpy_projector(cam, width, height)(points)
@@ -266,21 +266,36 @@ def test_surface_normals_and_the_stopping_rule_pieces():
 # -- cameras and bad input -----------------------------------------------------------------------
 
 
-def test_cameras_given_as_dict_or_any_object_with_the_fields():
+def test_the_camera_is_the_ray_casters_given_as_itself_or_as_a_dict():
     vol = datasets_gen.sphere(size=12)
-    cam = ViewCamera.fit(vol, azimuth=40)
-    fields = {k: getattr(cam, k) for k in ("position", "focal_point", "view_up", "projection", "parallel_scale",
-                                           "view_angle")}  # fmt: skip
+    cam = Camera.fit(vol, azimuth=40, elevation=20)
+    fields = {"position": cam.position, "focal_point": cam.focal_point, "view_up": cam.view_up,
+              "projection": cam.projection, "parallel_scale": cam.parallel_scale}  # fmt: skip
     ref = dividing_cubes(vol, 0.0, cam, 24).image
     np.testing.assert_array_equal(dividing_cubes(vol, 0.0, fields, 24).image, ref)
-    np.testing.assert_array_equal(dividing_cubes(vol, 0.0, SimpleNamespace(**fields), 24).image, ref)
     np.testing.assert_array_equal(dividing_cubes(vol, 0.0, None, 24).image,
-                                  dividing_cubes(vol, 0.0, ViewCamera.fit(vol), 24).image)  # fmt: skip
+                                  dividing_cubes(vol, 0.0, Camera.fit(vol, azimuth=30, elevation=20), 24).image)  # fmt: skip
+    with pytest.raises(TypeError, match=r"volvis_edu\.Camera"):
+        dividing_cubes(vol, 0.0, SimpleNamespace(**fields), 24)
+
+
+def test_points_land_where_the_ray_caster_looks():
+    # a point on pixel (col, row)'s ray projects into that pixel: one camera for both renderers
+    for cam in (Camera((0.2, -4.0, 0.3), (0.0, 0.0, 0.0), parallel_scale=1.3),
+                Camera((3.0, -2.0, 1.0), (0.0, 0.1, 0.0), projection="perspective", view_angle=40)):  # fmt: skip
+        origins, directions = cam.rays((9, 7))
+        points = origins + 2.5 * directions
+        pixels, depth = cam.project(points.reshape(-1, 3), (9, 7))
+        rows, cols = np.mgrid[0:7, 0:9]
+        assert np.allclose(pixels, np.stack([cols.ravel() + 0.5, rows.ravel() + 0.5], axis=1))
+        image, zbuf = render_points(points.reshape(-1, 3), -directions.reshape(-1, 3), cam, (9, 7))
+        assert (zbuf < np.inf).all()  # every pixel got its own point
+        assert np.allclose(zbuf.ravel(), depth, rtol=1e-6)
 
 
 def test_bad_input_names_the_argument():
     vol = datasets_gen.sphere(size=8)
-    cam = ViewCamera.fit(vol)
+    cam = Camera.fit(vol, azimuth=30, elevation=20)
     with pytest.raises(ValueError, match="image_size"):
         dividing_cubes(vol, 0.0, cam, 0)
     with pytest.raises(TypeError, match="image_size"):
@@ -296,11 +311,11 @@ def test_bad_input_names_the_argument():
     with pytest.raises(ValueError, match="volume"):
         dividing_cubes(np.zeros((5, 5)), 0.0, cam, 16)
     with pytest.raises(ValueError, match="view_up"):
-        ViewCamera((0, 0, 5), (0, 0, 0), view_up=(0, 0, 1))
+        Camera((0, 0, 5), (0, 0, 0), view_up=(0, 0, 1))
     with pytest.raises(ValueError, match="parallel_scale"):
-        ViewCamera((0, 0, 5), (0, 0, 0), view_up=(0, 1, 0), parallel_scale=0)
+        Camera((0, 0, 5), (0, 0, 0), view_up=(0, 1, 0), parallel_scale=0)
     with pytest.raises(ValueError, match="projection"):
-        ViewCamera((0, 0, 5), (0, 0, 0), view_up=(0, 1, 0), projection="fisheye")
+        Camera((0, 0, 5), (0, 0, 0), view_up=(0, 1, 0), projection="fisheye")
     with pytest.raises(ValueError, match="normals"):
         render_points(np.zeros((3, 3)), np.zeros((2, 3)), cam, 8)
     with pytest.raises(ValueError, match="corner_pixels"):

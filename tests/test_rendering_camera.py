@@ -141,3 +141,40 @@ def test_bad_input_names_the_argument(make, error, words):
     with pytest.raises(error) as info:
         make()
     assert words in str(info.value)
+
+
+@pytest.mark.parametrize("projection", ["orthographic", "perspective"])
+def test_project_inverts_the_rays(projection):
+    cam = Camera((3.0, -4.0, 2.0), (0.5, 0.2, -0.1), (0.1, 0.2, 1.0), projection=projection, view_angle=40,
+                 parallel_scale=1.7)  # fmt: skip
+    origins, directions = cam.rays((7, 5))
+    ts = np.linspace(1.0, 6.0, 35).reshape(5, 7, 1)  # a different distance along every ray
+    pixels, depth = cam.project(origins + ts * directions, (7, 5))
+    rows, cols = np.mgrid[0:5, 0:7]
+    assert pixels.shape == (35, 2) and depth.shape == (35,)
+    assert np.allclose(pixels, np.stack([cols.ravel() + 0.5, rows.ravel() + 0.5], axis=1))
+    forward = cam.basis()[0]
+    # depth: the distance along the viewing direction, from the eye (or from its image plane)
+    assert np.allclose(depth, ((origins + ts * directions - cam.position) @ forward).ravel())
+
+
+def test_project_by_hand_and_behind_the_eye():
+    cam = Camera((0, -5, 0), (0, 0, 0), parallel_scale=2.0)  # looking along +y, x to the right, z up
+    pixels, depth = cam.project([[0, 0, 0], [1, 0, 1], [-2, 3, -2]], (4, 4))  # one pixel = 1 world unit
+    assert pixels.tolist() == [[2.0, 2.0], [3.0, 1.0], [0.0, 4.0]] and depth.tolist() == [5.0, 5.0, 8.0]
+    eye = Camera((0, -5, 0), (0, 0, 0), projection="perspective", view_angle=90)
+    pixels, depth = eye.project([[0, -6, 0], [1, 0, 0]], (10, 10))
+    assert np.isnan(pixels[0]).all() and depth[0] == -1.0  # behind the eye: no pixel
+    assert pixels[1].tolist() == pytest.approx([5 + 5 * 1 / 5, 5.0])  # tan(45) = 1: x / depth * half-height
+    with pytest.raises(ValueError, match="points"):
+        cam.project([[0, 0]], (4, 4))
+
+
+def test_fit_takes_a_box_and_looks_straight_down():
+    box = ((-1, 1), (0, 4), (2, 3))
+    cam = Camera.fit(box, azimuth=90)
+    assert cam.focal_point.tolist() == [0.0, 2.0, 2.5]
+    down = Camera.fit(box, elevation=90)  # looking along view_up: +y is up instead
+    assert np.allclose(down.basis()[0], [0, 0, -1]) and np.allclose(down.basis()[2], [0, 1, 0])
+    with pytest.raises(ValueError, match="box"):
+        Camera.fit(((1, 0), (0, 1), (0, 1)))

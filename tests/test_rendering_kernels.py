@@ -95,3 +95,99 @@ def test_slab_layout_covers_the_path_exactly():
         assert 0 <= rest < step and n == n_full + (rest > 0)
         t = [K.sample_t(s, t_near, step, n_full, rest) for s in range(n)]
         assert all(t_near < x < t_far for x in t) and t == sorted(t)
+
+
+def _chessboard_distance(visible):
+    """Brute force: for every block, the smallest max(|di|, |dj|, |dk|) to a visible block."""
+    where = np.argwhere(visible)
+    grid = np.stack(np.meshgrid(*[np.arange(n) for n in visible.shape], indexing="ij"), axis=-1)
+    if len(where) == 0:
+        return np.full(visible.shape, 255)
+    d = np.abs(grid[..., None, :] - where[None, None, None]).max(axis=-1).min(axis=-1)
+    return np.minimum(d, 255)
+
+
+@pytest.mark.parametrize("seed", [0, 1, 2])
+def test_leap_distance_is_the_chessboard_distance_to_a_visible_block(seed):
+    rng = np.random.default_rng(seed)
+    visible = rng.random((9, 6, 11)) < (0.02 if seed < 2 else 0.3)
+    visible[0, 0, 0] = seed == 1  # seed 1: at least a corner; others may have none nearby
+    leap = np.empty(visible.shape, dtype=np.uint8)
+    K.leap_distance_kernel(visible, leap)
+    assert np.array_equal(leap, _chessboard_distance(visible))
+    none = np.zeros((3, 4, 5), dtype=bool)
+    K.leap_distance_kernel(none, leap[:3, :4, :5])
+    assert (leap[:3, :4, :5] == 255).all()  # nothing visible: leap as far as the table allows
+
+
+def test_normal_codes_round_trip_within_a_degree():
+    rng = np.random.default_rng(3)
+    g = rng.normal(size=(4000, 3))
+    g[:6] = [[1, 0, 0], [-1, 0, 0], [0, 1, 0], [0, -1, 0], [0, 0, 1], [0, 0, -1]]  # the octahedron's tips
+    normals = -g / np.linalg.norm(g, axis=1, keepdims=True)
+    decoded = np.array([K.decode_normal(K.encode_normal(*v)) for v in g])
+    assert np.allclose(np.linalg.norm(decoded, axis=1), 1)
+    angle = np.degrees(np.arccos(np.clip((decoded * normals).sum(axis=1), -1, 1)))
+    # 65025 directions on the sphere are about 0.8 degrees apart: the nearest is within 0.7
+    assert angle.max() < 0.7 and angle.mean() < 0.4
+    assert np.allclose(decoded[:6], normals[:6], atol=1e-12)
+    assert K.encode_normal(0.0, 0.0, 0.0) == K.NO_NORMAL
+    codes = {K.encode_normal(*v) for v in g}
+    # 4000 random directions in 65025 cells: about 3880 distinct cells expected (birthday problem)
+    assert max(codes) < K.NORMAL_GRID**2 and len(codes) > 3800
+
+
+def test_the_shading_table_is_blinn_phong_of_each_codes_normal():
+    from volvis_edu.rendering.raycast import shading_table
+
+    light = np.array([0.3, -0.9, 0.3]) / np.linalg.norm([0.3, -0.9, 0.3])
+    view = np.array([0.0, -1.0, 0.0])
+    table = shading_table(light, view, 0.2, 0.6, 0.5, 12.0)
+    codes = np.arange(0, K.NORMAL_GRID**2, 97)
+    normals = np.array([K.decode_normal(c) for c in codes])
+    # lit = shading of a white colour minus the highlight; the highlight = shading of black
+    white = blinn_phong(np.ones((len(codes), 3)), -normals, light, view, ambient=0.2, diffuse=0.6, specular=0.5,
+                        shininess=12.0)  # fmt: skip
+    black = blinn_phong(np.zeros((len(codes), 3)), -normals, light, view, ambient=0.2, diffuse=0.6, specular=0.5,
+                        shininess=12.0)  # fmt: skip
+    assert np.allclose(table[codes, 1], black[:, 0], atol=1e-6)
+    assert np.allclose(table[codes, 0], white[:, 0] - black[:, 0], atol=1e-6)
+    assert table[K.NO_NORMAL].tolist() == pytest.approx([0.8, 0.0])  # no normal: ambient + diffuse
+
+
+def test_float32_trilinear_matches_the_float64_reference():
+    data = datasets_gen.smooth_noise(size=(7, 6, 5), seed=4, sigma=1.0).data.astype(np.float32) * 300
+    rng = np.random.default_rng(5)
+    for _ in range(200):
+        i, j, k = rng.integers(0, 4, 3)
+        u, v, w = rng.random(3)
+        corners = data[i : i + 2, j : j + 2, k : k + 2].astype(np.float64)
+        along_x = corners[0] * (1 - u) + corners[1] * u
+        along_y = along_x[0] * (1 - v) + along_x[1] * v
+        expected = along_y[0] * (1 - w) + along_y[1] * w
+        assert K.trilinear32(data, i, j, k, u, v, w) == pytest.approx(expected, rel=1e-6, abs=1e-4)
+
+
+def test_gradient_and_shading_blends_are_trilinear():
+    rng = np.random.default_rng(6)
+    grad = rng.normal(size=(3, 3, 3, 3)).astype(np.float32)
+    table = rng.random((K.NO_NORMAL + 1, 2)).astype(np.float32)
+    codes = rng.integers(0, K.NORMAL_GRID**2, (3, 3, 3)).astype(np.uint16)
+    for _ in range(50):
+        i, j, k = rng.integers(0, 2, 3)
+        u, v, w = rng.random(3)
+        weights = np.array([[[(1 - u if a == 0 else u) * (1 - v if b == 0 else v) * (1 - w if c == 0 else w)
+                              for c in (0, 1)] for b in (0, 1)] for a in (0, 1)])  # fmt: skip
+        g = (weights[..., None] * grad[i : i + 2, j : j + 2, k : k + 2]).sum(axis=(0, 1, 2))
+        assert np.allclose(K.gradient_at(grad, i, j, k, u, v, w), g, rtol=1e-5, atol=1e-5)
+        shade = (weights[..., None] * table[codes[i : i + 2, j : j + 2, k : k + 2]]).sum(axis=(0, 1, 2))
+        assert np.allclose(K.shading_at(codes, table, i, j, k, u, v, w), shade, rtol=1e-5, atol=1e-5)
+
+
+@pytest.mark.parametrize("n", [1, 2, 3, 16, 1024, 1089])
+def test_the_tile_order_visits_every_tile_once_and_spreads_them(n):
+    stride = K.tile_stride(n)
+    order = (np.arange(n) * stride) % n
+    assert sorted(order.tolist()) == list(range(n))
+    if n >= 16:  # each half of the tasks (one thread's share under static scheduling) spans the image
+        assert order[: n // 2].min() < n // 8 and order[: n // 2].max() > n - n // 8

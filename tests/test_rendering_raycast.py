@@ -39,7 +39,10 @@ def test_numba_and_numpy_renderers_agree(phantom, phantom_tf, camera, mode):
     kw = dict(mode=mode, size=(31, 24), step=0.7)
     fast, fast_counts = render(phantom, phantom_tf, cam, return_counts=True, **kw)
     slow, slow_counts = render(phantom, phantom_tf, cam, engine="numpy", return_counts=True, **kw)
-    assert np.allclose(fast, slow, rtol=1e-9, atol=1e-9)
+    # Composite blends the float32 samples in float32 (both engines); their sample positions
+    # differ by rounding (1e-13), which can move a float32 weight by one unit in the last place.
+    tol = 1e-9 if mode == "mip" else 1e-6
+    assert np.allclose(fast, slow, rtol=tol, atol=tol)
     assert fast[..., 3].max() > 0.3  # something was drawn
     assert (fast_counts <= slow_counts).all()  # the kernel skips empty space, the peer does not
 
@@ -54,7 +57,7 @@ def test_engines_agree_with_every_option(phantom):
         phantom, tf, Camera.fit(phantom, azimuth=-70, projection="perspective"), engine="numpy", **kw
     )
     assert fast.shape == (17, 13, 4)
-    assert np.allclose(fast, slow, rtol=1e-9, atol=1e-9)
+    assert np.allclose(fast, slow, rtol=1e-6, atol=1e-6)  # float32 blending, as above
 
 
 @pytest.mark.parametrize("mode", ["composite", "shaded", "mip"])
@@ -152,7 +155,7 @@ def test_one_pixel_is_the_front_to_back_composite_of_its_samples(phantom, phanto
         # the last slab is thinner than a step
         alphas = 1 - (1 - rgba[:, 3]) ** (widths / (step * voxel))
         expected, _ = front_to_back(rgba[:, :3], alphas)
-        assert np.allclose(image[row, col], expected, atol=1e-9)
+        assert np.allclose(image[row, col], expected, rtol=1e-6, atol=1e-6)  # float32 blending
         assert expected[3] > 0.05
 
 

@@ -7,9 +7,10 @@ The values at the corners of the children come from trilinear interpolation of t
 19 new points per parent (the library's own ``trilinear_kernel``, called by ``dividing.py``);
 the 8 old corners are reused.
 
-A *view* is a float64 array of 16 numbers describing the camera (see ``dividing._view``):
-eye (3), forward (3), right (3), up (3), width, height, perspective (0/1), scale (parallel
-scale, or tan(view angle / 2) for perspective).
+A *view* is the ray caster's description of the camera, ``Camera.view_parameters(size)``:
+``(width, height, perspective, position, forward, right, up, scale)``, and points are projected
+with the ray caster's ``project_point`` (the inverse of its ``pixel_ray``), so both renderers
+agree on where a pixel looks.
 """
 
 import math
@@ -18,6 +19,7 @@ import numpy as np
 from numba import njit, prange
 
 from ._cuberille_kernels import crosses
+from .rendering._raycast_kernels import project_point
 
 DISCARD, POINT, SPLIT = 0, 1, 2
 
@@ -56,27 +58,6 @@ def classify(values, xmin, xmax, ymin, ymax, iso):
 
 
 @njit(cache=True, inline="always")
-def project(view, x, y, z):
-    """World point -> (pixel x, pixel y, depth). Pixel (c, r) covers [c, c+1) x [r, r+1); row 0 is the top."""
-    dx = x - view[0]
-    dy = y - view[1]
-    dz = z - view[2]
-    depth = dx * view[3] + dy * view[4] + dz * view[5]
-    across = dx * view[6] + dy * view[7] + dz * view[8]
-    upward = dx * view[9] + dy * view[10] + dz * view[11]
-    width = view[12]
-    height = view[13]
-    if view[14] > 0.5:
-        # perspective: the image plane at distance 1 spans 2 tan(angle / 2) vertically
-        focal = 0.5 * height / view[15]
-        if depth <= 0.0:
-            return math.nan, math.nan, depth
-        return 0.5 * width + focal * across / depth, 0.5 * height - focal * upward / depth, depth
-    pixel = 2.0 * view[15] / height  # orthographic: world size of one pixel
-    return 0.5 * width + across / pixel, 0.5 * height - upward / pixel, depth
-
-
-@njit(cache=True, inline="always")
 def covered_pixels(xmin, xmax, lo_limit, hi_limit):
     """Pixels c whose centre c + 0.5 lies in [xmin, xmax), clipped to [lo_limit, hi_limit)."""
     first = max(math.ceil(xmin - 0.5), lo_limit)
@@ -94,13 +75,13 @@ def _bounding_rectangle(view, origin, spacing, lower, size, ortho_w, ortho_h):
     bounding rectangle of the 8 projected corners.
     """
     half = 0.5 * size
-    cx, cy, depth = project(
+    cx, cy, depth = project_point(
         view,
         origin[0] + (lower[0] + half) * spacing[0],
         origin[1] + (lower[1] + half) * spacing[1],
         origin[2] + (lower[2] + half) * spacing[2],
     )
-    if view[14] < 0.5:
+    if not view[2]:
         return cx - 0.5 * ortho_w, cx + 0.5 * ortho_w, cy - 0.5 * ortho_h, cy + 0.5 * ortho_h, depth, False
     xmin = math.inf
     xmax = -math.inf
@@ -108,7 +89,7 @@ def _bounding_rectangle(view, origin, spacing, lower, size, ortho_w, ortho_h):
     ymax = -math.inf
     behind = False
     for c in range(8):
-        px, py, d = project(
+        px, py, d = project_point(
             view,
             origin[0] + (lower[0] + size * (c & 1)) * spacing[0],
             origin[1] + (lower[1] + size * ((c >> 1) & 1)) * spacing[1],
@@ -132,16 +113,13 @@ def classify_level(lower, size, values, origin, spacing, view, iso, last, code, 
     behind a perspective eye are dropped: they cannot light a pixel. At the ``last`` level a
     sub-cell that would be split becomes a point anyway (a coarse preview).
     """
-    width = int(view[12])
-    height = int(view[13])
+    width, height, _, _, _, right, up, scale = view
     # orthographic: a box of edges size * spacing spans sum |edge . right| pixels across
-    pixel = 2.0 * view[15] / view[13]
+    pixel = 2.0 * scale / height
     ortho_w = (
-        size * (abs(view[6]) * spacing[0] + abs(view[7]) * spacing[1] + abs(view[8]) * spacing[2]) / pixel
+        size * (abs(right[0]) * spacing[0] + abs(right[1]) * spacing[1] + abs(right[2]) * spacing[2]) / pixel
     )
-    ortho_h = (
-        size * (abs(view[9]) * spacing[0] + abs(view[10]) * spacing[1] + abs(view[11]) * spacing[2]) / pixel
-    )
+    ortho_h = size * (abs(up[0]) * spacing[0] + abs(up[1]) * spacing[1] + abs(up[2]) * spacing[2]) / pixel
     for s in prange(lower.shape[0]):
         xmin, xmax, ymin, ymax, d, behind = _bounding_rectangle(
             view, origin, spacing, lower[s], size, ortho_w, ortho_h
@@ -317,12 +295,11 @@ def zbuffer(rect, depth, winner, zbuf):
 @njit(cache=True)
 def point_pixels(points, view, rect, depth):
     """Arbitrary points: each covers the one pixel its projection falls in."""
-    width = int(view[12])
-    height = int(view[13])
+    width, height, perspective = view[0], view[1], view[2]
     for p in range(points.shape[0]):
-        px, py, d = project(view, points[p, 0], points[p, 1], points[p, 2])
+        px, py, d = project_point(view, points[p, 0], points[p, 1], points[p, 2])
         depth[p] = d
-        inside = d > 0.0 or view[14] < 0.5
+        inside = d > 0.0 or not perspective
         if inside and 0.0 <= px < width and 0.0 <= py < height:
             rect[p, 0] = int(px)
             rect[p, 1] = int(px) + 1
@@ -350,7 +327,7 @@ def shade_pixels(
 ):
     """Phong-shade each pixel with the normal of the point that won it (headlight by default)."""
     height, width = winner.shape
-    perspective = view[14] > 0.5
+    perspective, eye, forward = view[2], view[3], view[4]
     for y in prange(height):
         for x in range(width):
             p = winner[y, x]
@@ -360,13 +337,13 @@ def shade_pixels(
                 continue
             # toward the eye: the reverse viewing direction (orthographic) or the eye's direction
             if perspective:
-                vx = view[0] - points[p, 0]
-                vy = view[1] - points[p, 1]
-                vz = view[2] - points[p, 2]
+                vx = eye[0] - points[p, 0]
+                vy = eye[1] - points[p, 1]
+                vz = eye[2] - points[p, 2]
                 length = math.sqrt(vx * vx + vy * vy + vz * vz)
                 vx, vy, vz = vx / length, vy / length, vz / length
             else:
-                vx, vy, vz = -view[3], -view[4], -view[5]
+                vx, vy, vz = -forward[0], -forward[1], -forward[2]
             nx, ny, nz = normals[p, 0], normals[p, 1], normals[p, 2]
             if two_sided and nx * vx + ny * vy + nz * vz < 0.0:
                 nx, ny, nz = -nx, -ny, -nz  # the back of an open surface is lit like its front

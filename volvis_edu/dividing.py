@@ -24,7 +24,7 @@ Phong specular shading with a light from the camera ("headlight").
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 
 import numpy as np
 
@@ -33,10 +33,10 @@ from . import _fields_kernels as _fk
 from ._validate import as_choice, as_finite_scalar, as_points, as_positive_int, as_vector
 from .cuberille import surface_cells
 from .fields import Volume, as_volume, gradient
+from .rendering.camera import Camera
 
 __all__ = [
     "DividingCubes",
-    "ViewCamera",
     "classify_subcell",
     "dividing_cubes",
     "render_points",
@@ -49,119 +49,21 @@ _CHUNK = 4096  # surface cells subdivided together: bounds the memory of the dee
 
 
 # ---------------------------------------------------------------------------------------------
-# Camera
+# Camera: the ray caster's (volvis_edu.Camera), so both renderers agree on every pixel
 # ---------------------------------------------------------------------------------------------
 
-
-@dataclass(frozen=True)
-class ViewCamera:
-    """Where the eye is and what it sees, described as in VTK/pyvista.
-
-    Any object with these six attributes is accepted where a camera is asked for (e.g.
-    ``volvis_edu.Camera`` of the ray caster), and :meth:`to_pyvista` sets the same view in a
-    pyvista plotter, so a mesh rendered by VTK can be compared pixel for pixel.
-
-    Parameters
-    ----------
-    position : sequence of 3 floats
-        The eye.
-    focal_point : sequence of 3 floats
-        The point looked at; the viewing direction is ``focal_point - position``.
-    view_up : sequence of 3 floats, optional
-        Up in the image (made orthogonal to the viewing direction). Default +z.
-    projection : {"orthographic", "perspective"}, optional
-        Default ``"orthographic"``.
-    parallel_scale : float, optional
-        Orthographic: half the image height in world units. Default 1.
-    view_angle : float, optional
-        Perspective: vertical field of view in degrees. Default 30.
-
-    Examples
-    --------
-    >>> cam = ViewCamera.fit(((-1, 1), (-1, 1), (-1, 1)), azimuth=90, elevation=0)
-    >>> cam.position.round(3).tolist(), round(cam.parallel_scale, 3)
-    ([5.196, 0.0, 0.0], 1.732)
-    """
-
-    position: np.ndarray
-    focal_point: np.ndarray
-    view_up: np.ndarray = field(default_factory=lambda: np.array([0.0, 0.0, 1.0]))
-    projection: str = "orthographic"
-    parallel_scale: float = 1.0
-    view_angle: float = 30.0
-
-    def __post_init__(self):
-        set_ = object.__setattr__  # frozen: validated values are stored once, here
-        set_(self, "position", as_vector(self.position, 3, "position"))
-        set_(self, "focal_point", as_vector(self.focal_point, 3, "focal_point"))
-        set_(self, "view_up", as_vector(self.view_up, 3, "view_up"))
-        set_(self, "projection", as_choice(self.projection, ("orthographic", "perspective"), "projection"))
-        set_(self, "parallel_scale", as_finite_scalar(self.parallel_scale, "parallel_scale"))
-        set_(self, "view_angle", as_finite_scalar(self.view_angle, "view_angle"))
-        if self.parallel_scale <= 0:
-            raise ValueError(f"parallel_scale must be > 0, got {self.parallel_scale}")
-        if not 0 < self.view_angle < 180:
-            raise ValueError(f"view_angle must lie in (0, 180) degrees, got {self.view_angle}")
-        forward = self.focal_point - self.position
-        if not np.linalg.norm(forward) > 0:
-            raise ValueError("focal_point must differ from position (no viewing direction)")
-        if np.linalg.norm(np.cross(forward / np.linalg.norm(forward), self.view_up)) < 1e-9:
-            raise ValueError("view_up must not be zero or parallel to the viewing direction")
-
-    @classmethod
-    def fit(
-        cls, bounds, *, azimuth=30.0, elevation=20.0, zoom=1.0, projection="orthographic", view_angle=30.0
-    ):
-        """A camera on a sphere around ``bounds`` (a Volume or ``((x0, x1), (y0, y1), (z0, z1))``).
-
-        ``azimuth`` turns the eye about +z from +y toward +x, ``elevation`` lifts it toward +z
-        (degrees); the whole box stays in view, ``zoom > 1`` magnifies.
-        """
-        box = np.array(bounds.bounds if isinstance(bounds, Volume) else bounds, dtype=np.float64)
-        if box.shape != (3, 2):
-            raise ValueError(
-                f"bounds must be a Volume or ((x0, x1), (y0, y1), (z0, z1)), got shape {box.shape}"
-            )
-        zoom = as_finite_scalar(zoom, "zoom")
-        if zoom <= 0:
-            raise ValueError(f"zoom must be > 0, got {zoom}")
-        az = math.radians(as_finite_scalar(azimuth, "azimuth"))
-        el = math.radians(as_finite_scalar(elevation, "elevation"))
-        centre = box.mean(axis=1)
-        radius = 0.5 * float(np.linalg.norm(box[:, 1] - box[:, 0])) or 1.0
-        toward_eye = np.array([math.sin(az) * math.cos(el), math.cos(az) * math.cos(el), math.sin(el)])
-        if projection == "perspective":
-            distance = radius / math.sin(math.radians(view_angle) / 2) / zoom
-        else:
-            distance = 3.0 * radius
-        up = (0.0, 0.0, 1.0) if abs(math.cos(el)) > 1e-6 else (0.0, 1.0, 0.0)
-        return cls(centre + distance * toward_eye, centre, up, projection, radius / zoom, view_angle)
-
-    def to_pyvista(self):
-        """The same view as a ``pyvista.Camera`` (``plotter.camera = cam.to_pyvista()``)."""
-        import pyvista as pv
-
-        cam = pv.Camera()
-        cam.position = tuple(self.position)
-        cam.focal_point = tuple(self.focal_point)
-        cam.up = tuple(self.view_up)
-        cam.parallel_projection = self.projection == "orthographic"
-        cam.parallel_scale = self.parallel_scale
-        cam.view_angle = self.view_angle
-        return cam
+#: The name this module's camera had before it became :class:`volvis_edu.Camera`; kept only until
+#: benchmarks/cases_cubes_rendering.py imports ``Camera`` instead.
+ViewCamera = Camera
 
 
-def _camera(camera) -> ViewCamera:
-    if isinstance(camera, ViewCamera):
+def _camera(camera) -> Camera:
+    if isinstance(camera, Camera):
         return camera
     if isinstance(camera, dict):
-        return ViewCamera(**camera)
-    names = ("position", "focal_point", "view_up", "projection", "parallel_scale", "view_angle")
-    if all(hasattr(camera, n) for n in names):
-        return ViewCamera(*(getattr(camera, n) for n in names))
+        return Camera(**camera)
     raise TypeError(
-        "camera must be a ViewCamera, a dict of its fields, or an object with position, focal_point, "
-        f"view_up, projection, parallel_scale and view_angle (e.g. volvis_edu.Camera); got {type(camera).__name__}"
+        f"camera must be a volvis_edu.Camera (or a dict of its arguments), got {type(camera).__name__}"
     )
 
 
@@ -176,17 +78,6 @@ def _image_size(image_size) -> tuple[int, int]:
         as_positive_int(image_size[0], "image_size[0] (width)"),
         as_positive_int(image_size[1], "image_size[1] (height)"),
     )
-
-
-def _view(camera: ViewCamera, width: int, height: int) -> np.ndarray:
-    forward = camera.focal_point - camera.position
-    forward = forward / np.linalg.norm(forward)
-    right = np.cross(forward, camera.view_up)
-    right /= np.linalg.norm(right)
-    up = np.cross(right, forward)
-    perspective = camera.projection == "perspective"
-    scale = math.tan(math.radians(camera.view_angle) / 2) if perspective else camera.parallel_scale
-    return np.concatenate([camera.position, forward, right, up, [width, height, float(perspective), scale]])
 
 
 # ---------------------------------------------------------------------------------------------
@@ -358,8 +249,9 @@ def dividing_cubes(
         The field (a plain array means origin 0 and spacing 1).
     iso : float
         The iso-value.
-    camera : ViewCamera, volvis_edu.Camera, dict or None, optional
-        The view (orthographic or perspective). None: ``ViewCamera.fit(volume)``.
+    camera : volvis_edu.Camera, dict or None, optional
+        The view (orthographic or perspective), the ray caster's camera (a dict holds its
+        arguments). None: ``Camera.fit(volume, azimuth=30, elevation=20)``.
     image_size : int or (width, height), optional
         Pixels; an int gives a square image. Default 256.
     inside : {"below", "above"}, optional
@@ -386,7 +278,7 @@ def dividing_cubes(
     --------
     >>> import datasets_gen
     >>> ball = datasets_gen.sphere(size=16, radius=0.6)
-    >>> cam = ViewCamera((0, 0, 5), (0, 0, 0), view_up=(0, 1, 0), parallel_scale=1.0)
+    >>> cam = Camera((0, 0, 5), (0, 0, 0), view_up=(0, 1, 0), parallel_scale=1.0)
     >>> result = dividing_cubes(ball, 0.0, cam, 32)
     >>> result.image.shape, bool(np.isinf(result.depth[0, 0])), bool(np.isfinite(result.depth[16, 16]))
     ((32, 32, 3), True, True)
@@ -395,11 +287,11 @@ def dividing_cubes(
     """
     vol = as_volume(volume, ndim=3)
     iso = as_finite_scalar(iso, "iso")
-    cam = ViewCamera.fit(vol) if camera is None else _camera(camera)
+    cam = Camera.fit(vol, azimuth=30, elevation=20) if camera is None else _camera(camera)
     width, height = _image_size(image_size)
     sign = 1.0 if as_choice(inside, ("below", "above"), "inside") == "below" else -1.0
     last = 60 if max_level is None else as_positive_int(max_level, "max_level", minimum=0)
-    view = _view(cam, width, height)
+    view = cam.view_parameters((width, height))
     origin, spacing = vol.origin, vol.spacing
     data = vol.data
 
@@ -474,10 +366,10 @@ def _gradient_at(vol: Volume, index_points: np.ndarray) -> np.ndarray:
 
 def _render(points, normals, rect, depth, view, light, color, background,
             ambient, diffuse, specular, shininess, two_sided):  # fmt: skip
-    width, height = int(view[12]), int(view[13])
+    width, height = view[0], view[1]
     color = np.clip(as_vector(color, 3, "color"), 0, 1)
     background = np.clip(as_vector(background, 3, "background"), 0, 1)
-    light_dir = -view[3:6] if light is None else _unit(as_vector(light, 3, "light"), "light")
+    light_dir = -view[4] if light is None else _unit(as_vector(light, 3, "light"), "light")
     for name, value in (("ambient", ambient), ("diffuse", diffuse), ("specular", specular)):
         as_finite_scalar(value, name)
     shininess = as_finite_scalar(shininess, "shininess")
@@ -518,7 +410,7 @@ def render_points(
 
     Examples
     --------
-    >>> cam = ViewCamera((0, 0, 5), (0, 0, 0), view_up=(0, 1, 0), parallel_scale=1.0)
+    >>> cam = Camera((0, 0, 5), (0, 0, 0), view_up=(0, 1, 0), parallel_scale=1.0)
     >>> image, depth = render_points([[0, 0, 0], [0, 0, 1]], [[0, 0, 1], [0, 0, 1]], cam, 4)
     >>> float(depth[2, 2]), int((depth < np.inf).sum())   # the nearer point wins pixel (2, 2)
     (4.0, 1)
@@ -528,7 +420,7 @@ def render_points(
     if len(nrm) != len(pts):
         raise ValueError(f"normals must have one row per point: {len(nrm)} normals for {len(pts)} points")
     width, height = _image_size(image_size)
-    view = _view(_camera(camera), width, height)
+    view = _camera(camera).view_parameters((width, height))
     rect = np.empty((len(pts), 4), dtype=np.int32)
     depth = np.empty(len(pts))
     _k.point_pixels(pts, view, rect, depth)

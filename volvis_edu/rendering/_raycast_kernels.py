@@ -5,35 +5,35 @@ followed in **index coordinates** of the volume (sample ``data[i, j, k]`` sits a
 ``o = (origin_world - grid_origin) / spacing`` and ``d = direction_world / spacing``, so the
 sample at distance ``t`` (world units) along the ray is at ``o + t d``. The path through the box
 is cut into slabs of thickness ``step`` (the last one thinner), each represented by the sample
-at its middle (``slabs``, ``sample_t``). One ray per pixel, rays in parallel (``prange``).
-``Camera.rays``, ``clip_rays`` and ``ray_samples`` call the same helpers.
+at its middle (``slabs``, ``sample_t``). Rays are handed to threads in square tiles of pixels
+(``composite_kernel``). ``Camera.rays``, ``clip_rays`` and ``ray_samples`` call the same helpers.
 
-Per sample the pipeline of the lecture: 1. interpolation (trilinear, the helpers of ``volvis_edu._fields_kernels``), 2. gradient (trilinear
-interpolation of the central-difference gradient computed once per volume), 3. classification
-(lookup table), 4. shading (Blinn-Phong), 5. compositing (front to back, with early ray
-termination). Empty space is skipped a block at a time: a block whose samples all classify to
-zero opacity is jumped over in one go.
+Per sample the pipeline of the lecture: 1. interpolation (trilinear, of the float32 samples in
+float32), 2. gradient (central differences once per volume; for shading stored per sample as a
+quantised normal direction, ``encode_normal``), 3. classification (lookup table), 4. shading
+(Blinn-Phong of each cell corner's normal from a per-frame table, blended trilinearly, as VTK's
+CPU ray caster does), 5. compositing (front to back, with early ray termination). Empty space
+is leapt over: every block of cells knows how far (in blocks) the nearest block with a visible
+value is (``leap_distance_kernel``), and a ray in an empty block jumps across all of that.
+
+Where this module differs from the helpers of ``volvis_edu._fields_kernels`` (``cell_index``
+clamps at 0 too, ``trilinear32`` blends in float32) it is for speed, and said so there.
 """
 
 import math
 
+import numpy as np
 from numba import njit, prange
 
-from .._fields_kernels import FMA, blend_corners, cell_and_weight, cell_corners, trilinear_at
-
-MODE_COMPOSITE = 0
-MODE_SHADED = 1
+from .._fields_kernels import FMA, cell_and_weight, trilinear_at
 
 
 @njit(cache=True, fastmath=FMA)
 def table_position(value, lo, scale, n):
     """Entry ``index`` and fraction ``frac`` of ``value`` in a lookup table of ``n`` entries from ``lo``."""
-    p = (value - lo) * scale
-    if p <= 0.0:
-        return 0, 0.0
-    if p >= n - 1:
-        return n - 2, 1.0
-    index = int(p)
+    p = min(max((value - lo) * scale, 0.0), n - 1.0)  # beyond the ends: the end entries
+    # max(.., 0) changes nothing (p >= 0) but tells the compiler: no wrap-around test on reads
+    index = max(min(int(p), n - 2), 0)
     return index, p - index
 
 
@@ -51,28 +51,6 @@ def specular_power(x, shininess):
         base *= base
         n >>= 1
     return result
-
-
-@njit(cache=True, fastmath=FMA)
-def shade_blinn_phong(r, g, b, gx, gy, gz, lx, ly, lz, vx, vy, vz, ambient, diffuse, specular, shininess):
-    """Blinn-Phong with the normal -grad f / |grad f| (see volvis_edu.rendering.shading)."""
-    norm = math.sqrt(gx * gx + gy * gy + gz * gz)
-    if norm == 0.0:
-        # No normal in a homogeneous region: lit as if facing the light, no highlight.
-        lit = ambient + diffuse
-        return r * lit, g * lit, b * lit
-    inv_norm = 1.0 / norm  # one division instead of three
-    nx, ny, nz = -gx * inv_norm, -gy * inv_norm, -gz * inv_norm
-    n_dot_l = nx * lx + ny * ly + nz * lz
-    hx, hy, hz = lx + vx, ly + vy, lz + vz
-    h_norm = math.sqrt(hx * hx + hy * hy + hz * hz)
-    spec = 0.0
-    if h_norm > 0.0:
-        n_dot_h = (nx * hx + ny * hy + nz * hz) / h_norm
-        if n_dot_h > 0.0:
-            spec = specular * specular_power(n_dot_h, shininess)
-    lit = ambient + diffuse * max(n_dot_l, 0.0)
-    return r * lit + spec, g * lit + spec, b * lit + spec
 
 
 @njit(cache=True, fastmath=FMA)
@@ -97,6 +75,38 @@ def pixel_ray(col, row, width, height, perspective, position, forward, right, up
     oy = position[1] + scale * (x * right[1] + y * up[1])
     oz = position[2] + scale * (x * right[2] + y * up[2])
     return ox, oy, oz, forward[0], forward[1], forward[2]
+
+
+@njit(cache=True, inline="always")
+def project_point(view, x, y, z):
+    """World point -> ``(pixel x, pixel y, depth)``: the inverse of ``pixel_ray``.
+
+    ``view`` as in ``pixel_ray``'s arguments: ``(width, height, perspective, position,
+    forward, right, up, scale)``. Pixel (col, row) covers [col, col + 1) x [row, row + 1), row 0
+    at the top, so ``pixel_ray(col, row)`` passes through (col + 0.5, row + 0.5). ``depth`` is
+    the distance along the viewing direction from the camera's position (from its image plane,
+    orthographic). A perspective point at depth <= 0 (behind the eye) has no pixel: NaN.
+    """
+    width, height, perspective, position, forward, right, up, scale = view
+    dx, dy, dz = x - position[0], y - position[1], z - position[2]
+    depth = dx * forward[0] + dy * forward[1] + dz * forward[2]
+    across = dx * right[0] + dy * right[1] + dz * right[2]
+    upward = dx * up[0] + dy * up[1] + dz * up[2]
+    if perspective:
+        # the image plane at distance 1 spans 2 tan(angle / 2) vertically
+        if depth <= 0.0:
+            return math.nan, math.nan, depth
+        focal = 0.5 * height / scale
+        return 0.5 * width + focal * across / depth, 0.5 * height - focal * upward / depth, depth
+    pixel = 2.0 * scale / height  # orthographic: the world size of one pixel
+    return 0.5 * width + across / pixel, 0.5 * height - upward / pixel, depth
+
+
+@njit(cache=True, parallel=True)
+def project_kernel(view, points, out):
+    """``project_point`` of every row of ``points`` (n, 3) into ``out`` (n, 3)."""
+    for p in prange(points.shape[0]):
+        out[p, 0], out[p, 1], out[p, 2] = project_point(view, points[p, 0], points[p, 1], points[p, 2])
 
 
 @njit(cache=True, fastmath=FMA)
@@ -149,27 +159,86 @@ def clip_kernel(origins, directions, lower, upper, t_near, t_far):
 
 
 @njit(cache=True, fastmath=FMA)
-def block_exit(ox, oy, oz, inv_x, inv_y, inv_z, bi, bj, bk, block, ni, nj, nk):
-    """Distance t at which the ray o + t d leaves the box of block (bi, bj, bk) (index coordinates).
+def cell_index(x, n):
+    """The cell ``i`` holding index coordinate ``x`` on an axis of ``n`` samples, and ``x - i``.
 
-    ``inv_*`` are 1 / d per axis (inf where d is 0, so that axis never limits the exit).
+    ``_fields_kernels.cell_and_weight`` with the index also clamped at 0. The renderers' sample
+    points lie inside the grid up to rounding, so the clamps change nothing there; but knowing
+    that the index is never negative lets the compiler drop the wrap-around test that
+    NumPy-style indexing puts on every array access (eight of them per new cell).
     """
-    lo = bi * block
-    hi = min(lo + block, ni - 1)
-    t_exit = (hi - ox) * inv_x if inv_x > 0.0 else (lo - ox) * inv_x
-    lo = bj * block
-    hi = min(lo + block, nj - 1)
-    t_exit = min(t_exit, (hi - oy) * inv_y if inv_y > 0.0 else (lo - oy) * inv_y)
-    lo = bk * block
-    hi = min(lo + block, nk - 1)
-    t_exit = min(t_exit, (hi - oz) * inv_z if inv_z > 0.0 else (lo - oz) * inv_z)
+    i = max(min(int(x), n - 2), 0)
+    return i, x - i
+
+
+@njit(cache=True, fastmath=FMA)
+def blend32(c000, c100, c010, c110, c001, c101, c011, c111, u, v, w):
+    """Trilinear blend of 8 float32 corners in float32 (u, v, w float32 too); see ``blend_corners``.
+
+    The samples are stored as float32; blending them in that precision saves a conversion per
+    corner, and seven digits are more than an 8- to 16-bit scan or a lookup table resolves.
+    """
+    one = np.float32(1.0)
+    c00 = c000 * (one - u) + c100 * u
+    c10 = c010 * (one - u) + c110 * u
+    c01 = c001 * (one - u) + c101 * u
+    c11 = c011 * (one - u) + c111 * u
+    c0 = c00 * (one - v) + c10 * v
+    c1 = c01 * (one - v) + c11 * v
+    return c0 * (one - w) + c1 * w
+
+
+@njit(cache=True, fastmath=FMA)
+def trilinear32(data, i, j, k, u, v, w):
+    """Trilinear value of a float32 grid in cell (i, j, k), blended in float32, returned as float."""
+    d = data
+    return float(
+        blend32(
+            d[i, j, k], d[i + 1, j, k], d[i, j + 1, k], d[i + 1, j + 1, k],
+            d[i, j, k + 1], d[i + 1, j, k + 1], d[i, j + 1, k + 1], d[i + 1, j + 1, k + 1],
+            np.float32(u), np.float32(v), np.float32(w),
+        )
+    )  # fmt: skip
+
+
+@njit(cache=True, fastmath=FMA)
+def box_exit(ox, oy, oz, dx, dy, dz, lower, upper):
+    """Distance t at which the ray o + t d, inside the box ``lower <= p <= upper``, leaves it.
+
+    Only the exit face of each axis matters (the one the ray moves toward); an axis along which
+    the ray does not move never limits the exit.
+    """
+    t_exit = math.inf
+    if dx > 0.0:
+        t_exit = (upper[0] - ox) / dx
+    elif dx < 0.0:
+        t_exit = (lower[0] - ox) / dx
+    if dy > 0.0:
+        t_exit = min(t_exit, (upper[1] - oy) / dy)
+    elif dy < 0.0:
+        t_exit = min(t_exit, (lower[1] - oy) / dy)
+    if dz > 0.0:
+        t_exit = min(t_exit, (upper[2] - oz) / dz)
+    elif dz < 0.0:
+        t_exit = min(t_exit, (lower[2] - oz) / dz)
     return t_exit
 
 
 @njit(cache=True, fastmath=FMA)
-def inverse(d):
-    """1 / d, with +inf for d = 0 (a ray parallel to a block face never leaves through it)."""
-    return 1.0 / d if d != 0.0 else math.inf
+def leap_box(bi, bj, bk, reach, block, shape):
+    """Index-space box of the blocks within ``reach - 1`` of block (bi, bj, bk) (Chebyshev distance).
+
+    Block b covers cells ``b * block .. (b + 1) * block - 1``, i.e. index coordinates from
+    ``b * block`` to ``(b + 1) * block`` (clipped to the grid, whose last coordinate is n - 1).
+    """
+    n = reach - 1
+    lower = (max(bi - n, 0) * block, max(bj - n, 0) * block, max(bk - n, 0) * block)
+    upper = (
+        min((bi + n + 1) * block, shape[0] - 1),
+        min((bj + n + 1) * block, shape[1] - 1),
+        min((bk + n + 1) * block, shape[2] - 1),
+    )
+    return lower, upper
 
 
 @njit(cache=True, fastmath=FMA)
@@ -256,209 +325,453 @@ def block_minmax_kernel(data, block, out_min, out_max):
                 out_max[bi, bj, bk] = hi
 
 
+@njit(cache=True)
+def leap_distance_kernel(visible, out):
+    """How far empty space reaches around every block: the chessboard distance to a visible block.
+
+    ``out[b]`` is 0 for a visible block; for an empty one it is the smallest
+    ``max(|bi - ci|, |bj - cj|, |bk - ck|)`` over the visible blocks c (255 at most), so every
+    block within ``out[b] - 1`` of b is empty and a ray can leap across that whole cube at once.
+    Two passes of the 26-neighbour chamfer (forward, then backward) give this distance exactly.
+    """
+    ni, nj, nk = visible.shape
+    far = 255
+    for i in range(ni):
+        for j in range(nj):
+            for k in range(nk):
+                out[i, j, k] = 0 if visible[i, j, k] else far
+    for sweep in (1, -1):
+        for a in range(ni):
+            i = a if sweep == 1 else ni - 1 - a
+            for b in range(nj):
+                j = b if sweep == 1 else nj - 1 - b
+                for c in range(nk):
+                    k = c if sweep == 1 else nk - 1 - c
+                    best = out[i, j, k]
+                    if best == 0:
+                        continue
+                    # the 13 neighbours already swept: previous plane, previous row, previous block
+                    for di in range(-1, 1):
+                        for dj in range(-1, 2):
+                            for dk in range(-1, 2):
+                                if di == 0 and (dj > 0 or (dj == 0 and dk >= 0)):
+                                    continue
+                                ni_ = i + sweep * di
+                                nj_ = j + sweep * dj
+                                nk_ = k + sweep * dk
+                                if 0 <= ni_ < ni and 0 <= nj_ < nj and 0 <= nk_ < nk:
+                                    best = min(best, out[ni_, nj_, nk_] + 1)
+                    out[i, j, k] = best
+
+
+@njit(cache=True, fastmath=FMA)
+def blinn_phong_terms(gx, gy, gz, lx, ly, lz, hx, hy, hz, ambient, diffuse, specular, shininess):
+    """``(lit, highlight)`` of Blinn-Phong for the normal -grad f / |grad f| (see ``shade_blinn_phong``).
+
+    ``l`` is the unit vector toward the light, ``h`` the unit half vector (0 where there is
+    none); the shaded colour is ``colour * lit + highlight``.
+    """
+    norm2 = gx * gx + gy * gy + gz * gz
+    if norm2 == 0.0:
+        # No normal in a homogeneous region: lit as if facing the light, no highlight.
+        return ambient + diffuse, 0.0
+    inv_norm = -1.0 / math.sqrt(norm2)  # one division instead of three; minus: n = -grad f
+    nx, ny, nz = gx * inv_norm, gy * inv_norm, gz * inv_norm
+    n_dot_l = nx * lx + ny * ly + nz * lz
+    n_dot_h = nx * hx + ny * hy + nz * hz
+    highlight = specular * specular_power(n_dot_h, shininess) if n_dot_h > 0.0 else 0.0
+    return ambient + diffuse * max(n_dot_l, 0.0), highlight
+
+
+@njit(cache=True, fastmath=FMA)
+def half_vector(lx, ly, lz, vx, vy, vz):
+    """Unit vector halfway between the light and view directions (zero if they are opposite)."""
+    hx, hy, hz = lx + vx, ly + vy, lz + vz
+    h_norm = math.sqrt(hx * hx + hy * hy + hz * hz)
+    if h_norm == 0.0:
+        return 0.0, 0.0, 0.0
+    return hx / h_norm, hy / h_norm, hz / h_norm
+
+
+@njit(cache=True, fastmath=FMA)
+def shade_blinn_phong(r, g, b, gx, gy, gz, lx, ly, lz, vx, vy, vz, ambient, diffuse, specular, shininess):
+    """Blinn-Phong with the normal -grad f / |grad f| (see volvis_edu.rendering.shading).
+
+    ``l`` toward the light and ``v`` toward the eye are unit vectors. The kernels call
+    ``blinn_phong_terms`` with the half vector made once per ray.
+    """
+    hx, hy, hz = half_vector(lx, ly, lz, vx, vy, vz)
+    lit, highlight = blinn_phong_terms(
+        gx, gy, gz, lx, ly, lz, hx, hy, hz, ambient, diffuse, specular, shininess
+    )
+    return r * lit + highlight, g * lit + highlight, b * lit + highlight
+
+
+@njit(cache=True, fastmath=FMA)
+def weighted_corners(g, i, j, k, m, weights):
+    """Component m of the 8 corner gradients of cell (i, j, k), summed with the trilinear weights."""
+    a, b, c, d, e, f, h, q = weights
+    near = a * g[i, j, k, m] + b * g[i + 1, j, k, m] + c * g[i, j + 1, k, m] + d * g[i + 1, j + 1, k, m]
+    far = e * g[i, j, k + 1, m] + f * g[i + 1, j, k + 1, m] + h * g[i, j + 1, k + 1, m]
+    return float(near + (far + q * g[i + 1, j + 1, k + 1, m]))
+
+
+@njit(cache=True, fastmath=FMA)
+def gradient_at(gradient, i, j, k, u, v, w):
+    """The gradient (stored as float32 (x, y, z) per sample) interpolated in cell (i, j, k), in float32.
+
+    The same trilinear blend as ``blend32``, written as a weighted sum of the corners: the eight
+    weights are made once and serve all three components.
+    """
+    u, v, w = np.float32(u), np.float32(v), np.float32(w)
+    one = np.float32(1.0)
+    u0, v0, w0 = one - u, one - v, one - w
+    w00, w10, w01, w11 = u0 * v0, u * v0, u0 * v, u * v
+    weights = (w00 * w0, w10 * w0, w01 * w0, w11 * w0, w00 * w, w10 * w, w01 * w, w11 * w)
+    return (
+        weighted_corners(gradient, i, j, k, 0, weights),
+        weighted_corners(gradient, i, j, k, 1, weights),
+        weighted_corners(gradient, i, j, k, 2, weights),
+    )
+
+
+#: Normals are quantised on an octahedral grid of NORMAL_GRID x NORMAL_GRID directions (about a
+#: third of a degree apart); code NO_NORMAL marks a sample without one (zero gradient).
+NORMAL_GRID = 255
+NO_NORMAL = 65535
+
+
+@njit(cache=True, fastmath=FMA)
+def _fold(px, py):
+    """The octahedron's lower half folded over the upper one (and back: the map is its own inverse)."""
+    sx = 1.0 if px >= 0.0 else -1.0
+    sy = 1.0 if py >= 0.0 else -1.0
+    return (1.0 - abs(py)) * sx, (1.0 - abs(px)) * sy
+
+
+@njit(cache=True, fastmath=FMA)
+def encode_normal(gx, gy, gz):
+    """Code of the unit normal -g / |g| on the octahedral grid (``NO_NORMAL`` for g = 0).
+
+    The normal is projected onto the octahedron |x| + |y| + |z| = 1, whose lower half is folded
+    over the upper one into the square [-1, 1]^2; that square is sampled NORMAL_GRID times per side.
+    """
+    l1 = abs(gx) + abs(gy) + abs(gz)
+    if l1 == 0.0:
+        return NO_NORMAL
+    nx, ny, nz = -gx / l1, -gy / l1, -gz / l1
+    px, py = _fold(nx, ny) if nz < 0.0 else (nx, ny)
+    last = NORMAL_GRID - 1
+    a0 = min(max(int((px + 1.0) * 0.5 * last), 0), last - 1)
+    b0 = min(max(int((py + 1.0) * 0.5 * last), 0), last - 1)
+    # Of the four grid points around (px, py), the one whose direction is closest (rounding
+    # each coordinate alone can be off by twice as much near the fold).
+    best, best_dot = NO_NORMAL, -math.inf
+    for a in (a0, a0 + 1):
+        for b in (b0, b0 + 1):
+            code = a * NORMAL_GRID + b
+            cx, cy, cz = decode_normal(code)
+            dot = cx * nx + cy * ny + cz * nz
+            if dot > best_dot:
+                best, best_dot = code, dot
+    return best
+
+
+@njit(cache=True, fastmath=FMA)
+def decode_normal(code):
+    """The unit normal of an octahedral code (see ``encode_normal``)."""
+    last = NORMAL_GRID - 1
+    px = (code // NORMAL_GRID) / last * 2.0 - 1.0
+    py = (code % NORMAL_GRID) / last * 2.0 - 1.0
+    pz = 1.0 - abs(px) - abs(py)
+    if pz < 0.0:
+        px, py = _fold(px, py)
+    norm = math.sqrt(px * px + py * py + pz * pz)
+    return px / norm, py / norm, pz / norm
+
+
+@njit(cache=True, parallel=True)
+def normal_codes_kernel(gradient, out):
+    """``encode_normal`` of the gradient at every sample (computed once per volume)."""
+    ni, nj, nk = out.shape
+    for i in prange(ni):
+        for j in range(nj):
+            for k in range(nk):
+                out[i, j, k] = encode_normal(gradient[i, j, k, 0], gradient[i, j, k, 1], gradient[i, j, k, 2])
+
+
+@njit(cache=True, parallel=True)
+def shading_table_kernel(light, halfway, ambient, diffuse, specular, shininess, out):
+    """Blinn-Phong ``(lit, highlight)`` for every normal code, for one light and view (per frame).
+
+    The row NO_NORMAL is that of a sample without a normal (``blinn_phong_terms`` of g = 0);
+    codes between the grid's last one and NO_NORMAL are never used.
+    """
+    lx, ly, lz = light[0], light[1], light[2]
+    hx, hy, hz = halfway[0], halfway[1], halfway[2]
+    for code in prange(out.shape[0]):
+        gx, gy, gz = 0.0, 0.0, 0.0
+        if code < NORMAL_GRID * NORMAL_GRID:
+            nx, ny, nz = decode_normal(code)
+            gx, gy, gz = -nx, -ny, -nz  # the normal points against the gradient
+        lit, highlight = blinn_phong_terms(
+            gx, gy, gz, lx, ly, lz, hx, hy, hz, ambient, diffuse, specular, shininess
+        )
+        out[code, 0] = lit
+        out[code, 1] = highlight
+
+
+@njit(cache=True, fastmath=FMA)
+def shading_at(normals, shading_table, i, j, k, u, v, w):
+    """``(lit, highlight)`` at a point of cell (i, j, k): the corners' lighting, blended trilinearly.
+
+    Each corner's lighting is read from the frame's table by its normal code (as VTK's CPU ray
+    caster does); the blend is in float32, with the weights of ``gradient_at``.
+    """
+    n, t = normals, shading_table
+    u, v, w = np.float32(u), np.float32(v), np.float32(w)
+    one = np.float32(1.0)
+    u0, v0, w0 = one - u, one - v, one - w
+    w00, w10, w01, w11 = u0 * v0, u * v0, u0 * v, u * v
+    c000, c100, c010, c110 = n[i, j, k], n[i + 1, j, k], n[i, j + 1, k], n[i + 1, j + 1, k]
+    c001, c101, c011, c111 = n[i, j, k + 1], n[i + 1, j, k + 1], n[i, j + 1, k + 1], n[i + 1, j + 1, k + 1]
+    a, b, c, d = w00 * w0, w10 * w0, w01 * w0, w11 * w0
+    e, f, g, h = w00 * w, w10 * w, w01 * w, w11 * w
+    lit = (a * t[c000, 0] + b * t[c100, 0] + c * t[c010, 0] + d * t[c110, 0]) + (
+        e * t[c001, 0] + f * t[c101, 0] + g * t[c011, 0] + h * t[c111, 0]
+    )
+    highlight = (a * t[c000, 1] + b * t[c100, 1] + c * t[c010, 1] + d * t[c110, 1]) + (
+        e * t[c001, 1] + f * t[c101, 1] + g * t[c011, 1] + h * t[c111, 1]
+    )
+    return float(lit), float(highlight)
+
+
+@njit(cache=True, fastmath=FMA)
+def composite_ray(data, gradient, normals, ray, step, classification, shading_table, skipping, early_stop):
+    """Emission-absorption along one ray, front to back: ``(r, g, b, alpha, samples interpolated)``.
+
+    ``ray = (o, d, world_d, t_near, t_far)``: origin and direction in index coordinates, the
+    unit world direction, and the part of the ray inside the box. ``normals`` (the samples'
+    normal codes, for shading) and ``gradient`` (for gradient opacity) are None when not
+    needed: Numba then compiles this function without those steps, and the loop holds few
+    enough values to keep them in registers. ``classification``, ``shading_table`` and
+    ``skipping`` are described in :func:`composite_kernel`.
+    """
+    (ox, oy, oz), (dx, dy, dz), _, t_near, t_far = ray
+    table, table_lo, table_scale, gradient_table, gradient_lo, gradient_scale, _ = classification
+    skip_empty, leap, shift, visible_lower, visible_upper = skipping
+    ni, nj, nk = data.shape
+    block = 1 << shift
+    n_table = table.shape[0]
+    n_full, rest, n_steps = slabs(t_near, t_far, step)
+    s = 0
+    if skip_empty:
+        # Outside the box around the visible blocks everything is transparent: start at the
+        # last sample before that box and stop after the first one beyond it. The samples
+        # stay where they would be without skipping.
+        t_in, t_out = clip_ray(ox, oy, oz, dx, dy, dz, visible_lower, visible_upper)
+        if t_out < t_in:
+            return 0.0, 0.0, 0.0, 0.0, 0
+        s = max(0, first_sample_after(t_in, t_near, step) - 1)
+        n_steps = min(n_steps, first_sample_after(t_out, t_near, step) + 1)
+    # Full slab s has its sample at o + (t_near + (s + 1/2) step) d = first + s * advance.
+    first_x = ox + (t_near + 0.5 * step) * dx
+    first_y = oy + (t_near + 0.5 * step) * dy
+    first_z = oz + (t_near + 0.5 * step) * dz
+    advance_x, advance_y, advance_z = step * dx, step * dy, step * dz
+    acc_r = 0.0
+    acc_g = 0.0
+    acc_b = 0.0
+    transparency = 1.0  # 1 - accumulated opacity
+    stop_transparency = 1.0 - early_stop
+    evaluated = 0
+    block_i, block_j, block_k = -1, -1, -1  # the block last found visible
+    x, y, z = first_x + s * advance_x, first_y + s * advance_y, first_z + s * advance_z
+    while s < n_steps:
+        if s == n_full:
+            # the last slab is thinner: its sample sits in its middle
+            t = t_near + n_full * step + 0.5 * rest
+            x, y, z = ox + t * dx, oy + t * dy, oz + t * dz
+        i, u = cell_index(x, ni)
+        j, v = cell_index(y, nj)
+        k, w = cell_index(z, nk)
+        if skip_empty:
+            bi, bj, bk = i >> shift, j >> shift, k >> shift
+            if bi != block_i or bj != block_j or bk != block_k:
+                reach = leap[bi, bj, bk]
+                if reach > 0:
+                    # Every block within reach - 1 of this one classifies to alpha = 0: leap to
+                    # the first sample at (or just before) the far side of that cube of blocks.
+                    lower, upper = leap_box(bi, bj, bk, reach, block, data.shape)
+                    t_exit = box_exit(ox, oy, oz, dx, dy, dz, lower, upper)
+                    s = max(s + 1, first_sample_after(t_exit, t_near, step))
+                    x, y, z = first_x + s * advance_x, first_y + s * advance_y, first_z + s * advance_z
+                    continue
+                block_i, block_j, block_k = bi, bj, bk
+        # 1. interpolation
+        value = trilinear32(data, i, j, k, u, v, w)
+        evaluated += 1
+        # 3. classification: row ``index`` of the table holds r, g, b and the step-corrected
+        # alpha of entry ``index``, then how much each grows to the next entry (one cache line)
+        index, frac = table_position(value, table_lo, table_scale, n_table)
+        alpha = table[index, 3] + frac * table[index, 7]
+        if (gradient is not None or normals is not None) and alpha <= 0.0:
+            # Transparent: no gradient or shading to compute. (Unshaded, compositing a zero
+            # alpha costs less than the test would, so there is no such test then.)
+            s += 1
+            x, y, z = x + advance_x, y + advance_y, z + advance_z
+            continue
+        cr = table[index, 0] + frac * table[index, 4]
+        cg = table[index, 1] + frac * table[index, 5]
+        cb = table[index, 2] + frac * table[index, 6]
+        if gradient is not None:
+            # 2. gradient, interpolated like the value, for the gradient-magnitude opacity
+            gx, gy, gz = gradient_at(gradient, i, j, k, u, v, w)
+            magnitude = math.sqrt(gx * gx + gy * gy + gz * gz)
+            gi, gf = table_position(magnitude, gradient_lo, gradient_scale, gradient_table.shape[0])
+            alpha *= gradient_table[gi] * (1.0 - gf) + gradient_table[gi + 1] * gf
+        if normals is not None:
+            # 4. shading: Blinn-Phong of the corners' normals (-grad f), blended
+            lit, highlight = shading_at(normals, shading_table, i, j, k, u, v, w)
+            cr = cr * lit + highlight
+            cg = cg * lit + highlight
+            cb = cb * lit + highlight
+        if s == n_full:
+            # The last slab is thinner than a step: correct its opacity for its thickness.
+            alpha = 1.0 - (1.0 - alpha) ** (rest / step)
+        # 5. compositing, front to back: what is still visible through the slabs in front
+        # (the transparency) sees this slab's light alpha * colour.
+        weight = transparency * alpha
+        acc_r += weight * cr
+        acc_g += weight * cg
+        acc_b += weight * cb
+        transparency *= 1.0 - alpha
+        if transparency <= stop_transparency:
+            break  # early ray termination: what lies behind can change little
+        s += 1
+        x, y, z = x + advance_x, y + advance_y, z + advance_z
+    return acc_r, acc_g, acc_b, 1.0 - transparency, evaluated
+
+
+@njit(cache=True)
+def tile_stride(n):
+    """A step through 0 .. n - 1 that visits every number once (coprime to n), near n / golden ratio."""
+    stride = max(int(n * 0.6180339887), 1)
+    while math.gcd(stride, n) != 1:
+        stride += 1
+    return stride
+
+
 @njit(cache=True, parallel=True, fastmath=FMA)
 def composite_kernel(
-    data,
-    grad_x,
-    grad_y,
-    grad_z,
-    view,
-    grid,
-    step,
-    rgba_table,
-    table_lo,
-    table_scale,
-    gradient_table,
-    gradient_lo,
-    gradient_scale,
-    use_gradient_opacity,
-    mode,
-    light,
-    headlight,
-    ambient,
-    diffuse,
-    specular,
-    shininess,
-    block_visible,
-    block_shift,
-    visible_lower,
-    visible_upper,
-    skip_empty,
-    early_stop,
-    out,
+    data, gradient, normals, view, grid, step, classification, shading_table, skipping, early_stop, tile, out,
     counts,
-):
-    """Emission-absorption ray casting, front to back, one ray per pixel.
+):  # fmt: skip
+    """Emission-absorption ray casting, one ray per pixel, tiles of pixels in parallel.
 
     ``view = (width, height, perspective, position, forward, right, up, scale)`` describes the
     camera (see ``pixel_ray``), ``grid = (lower, upper, origin, spacing)`` the volume's box and
-    grid. ``rgba_table`` (n, 4) holds colours and opacities, the latter already corrected for
-    ``step`` (world units); one row per table entry keeps a lookup within one or two cache lines.
-    Blocks are ``2 ** block_shift`` cells wide; ``visible_lower/upper`` bound the visible ones
-    (index coordinates). ``out[r]`` receives the premultiplied
-    (r, g, b, alpha) of pixel r (row-major), ``counts[r]`` how many samples it interpolated.
+    grid; ``gradient`` has shape ``data.shape + (3,)``.
+
+    ``classification = (table, lo, scale, gradient_table, gradient_lo, gradient_scale,
+    use_gradient_opacity)``: ``table`` (n, 8) holds per entry the colour and opacity (the latter
+    already corrected for ``step``, in world units) and their differences to the next entry, so
+    a linear interpolation reads one row, one cache line: ``row[:4] + frac * row[4:]``.
+    ``normals`` (codes of ``encode_normal``) and ``shading_table``
+    (:func:`shading_table_kernel`) shade; ``gradient`` scales the opacity by the gradient
+    magnitude when ``use_gradient_opacity``; each is None when not used.
+    ``skipping = (skip_empty, leap, shift, visible_lower, visible_upper)``: blocks are
+    ``2 ** shift`` cells wide, ``leap`` is :func:`leap_distance_kernel` of the visible ones and
+    ``visible_lower/upper`` bound them (index coordinates).
+
+    The image is cut into ``tile`` x ``tile`` squares, each one task: neighbouring rays read
+    the same cells, so a square's rays find them in the cache where a long row of rays would
+    have pushed them out. ``out[r]`` receives the premultiplied (r, g, b, alpha) of pixel r
+    (row-major), ``counts[r]`` how many samples it interpolated.
     """
     width, height, perspective, position, forward, right, up, scale = view
     lower, upper, origin, spacing = grid
-    block = 1 << block_shift
+    tiles_x = (width + tile - 1) // tile
+    tiles_y = (height + tile - 1) // tile
+    n_tiles = tiles_x * tiles_y
+    stride = tile_stride(n_tiles)
+    for task in prange(n_tiles):
+        # Tasks visit the tiles in a scattered order: a thread handed a contiguous range of
+        # tasks gets tiles from all over the image, not one half of it that may be emptier.
+        tile_index = (task * stride) % n_tiles
+        row0 = (tile_index // tiles_x) * tile
+        col0 = (tile_index % tiles_x) * tile
+        for row in range(row0, min(row0 + tile, height)):
+            for col in range(col0, min(col0 + tile, width)):
+                r = row * width + col
+                ray = index_ray(
+                    r, width, height, perspective, position, forward, right, up, scale, lower, upper, origin,
+                    spacing,
+                )  # fmt: skip
+                if ray[4] < ray[3]:
+                    out[r, 0], out[r, 1], out[r, 2], out[r, 3], counts[r] = 0.0, 0.0, 0.0, 0.0, 0
+                    continue  # the ray misses the volume
+                out[r, 0], out[r, 1], out[r, 2], out[r, 3], counts[r] = composite_ray(
+                    data, gradient, normals, ray, step, classification, shading_table, skipping, early_stop
+                )
+
+
+@njit(cache=True, fastmath=FMA)
+def mip_ray(data, ray, step, block_max, shift, skip_empty):
+    """Largest sample along one ray (``ray`` as in :func:`composite_ray`): ``(maximum, samples)``.
+
+    A block whose largest sample is no larger than the maximum found so far cannot change the
+    answer: the ray jumps over it.
+    """
+    (ox, oy, oz), (dx, dy, dz), _, t_near, t_far = ray
     ni, nj, nk = data.shape
-    n_table = rgba_table.shape[0]
-    n_gradient = gradient_table.shape[0]
-    need_gradient = mode == MODE_SHADED or use_gradient_opacity
-    for r in prange(width * height):
-        out[r, 0] = 0.0
-        out[r, 1] = 0.0
-        out[r, 2] = 0.0
-        out[r, 3] = 0.0
-        counts[r] = 0
-        (ox, oy, oz), (dx, dy, dz), (wx, wy, wz), t_near, t_far = index_ray(
-            r, width, height, perspective, position, forward, right, up, scale, lower, upper, origin, spacing
-        )
-        if t_far < t_near:
-            continue  # the ray misses the volume
-        inv_x, inv_y, inv_z = inverse(dx), inverse(dy), inverse(dz)
-        # Toward the eye, and toward the light (the headlight sits at the eye).
-        vx, vy, vz = -wx, -wy, -wz
-        if headlight:
-            lx, ly, lz = vx, vy, vz
-        else:
-            lx, ly, lz = light[0], light[1], light[2]
-        n_full, rest, n_steps = slabs(t_near, t_far, step)
-        s = 0
-        if skip_empty:
-            # Outside the box around the visible blocks everything is transparent: start at the
-            # last sample before that box and stop after the first one beyond it. The samples
-            # stay where they would be without skipping.
-            t_in, t_out = clip_ray(ox, oy, oz, dx, dy, dz, visible_lower, visible_upper)
-            if t_out < t_in:
-                continue
-            s = max(0, first_sample_after(t_in, t_near, step) - 1)
-            n_steps = min(n_steps, first_sample_after(t_out, t_near, step) + 1)
-        acc_r = 0.0
-        acc_g = 0.0
-        acc_b = 0.0
-        transparency = 1.0  # 1 - accumulated opacity
-        evaluated = 0
-        # With steps shorter than a voxel, consecutive samples often share a cell: its corners
-        # (values, and gradients once needed) are read once and kept while the ray stays in it.
-        cell = (-1, -1, -1)
-        gradient_cell = (-1, -1, -1)
-        corners = (0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0)
-        corners_x = corners
-        corners_y = corners
-        corners_z = corners
-        while s < n_steps:
-            # Sample s sits in the middle of its slab, whether or not blocks were skipped.
-            t = sample_t(s, t_near, step, n_full, rest)
-            x = min(max(ox + t * dx, 0.0), ni - 1.0)
-            y = min(max(oy + t * dy, 0.0), nj - 1.0)
-            z = min(max(oz + t * dz, 0.0), nk - 1.0)
-            i, u = cell_and_weight(x, ni)
-            j, v = cell_and_weight(y, nj)
-            k, w = cell_and_weight(z, nk)
-            if skip_empty:
-                bi, bj, bk = i >> block_shift, j >> block_shift, k >> block_shift
-                if not block_visible[bi, bj, bk]:
-                    # Every sample of this block classifies to alpha = 0: jump to the first
-                    # sample at (or just before) the block's far side.
-                    t_exit = block_exit(ox, oy, oz, inv_x, inv_y, inv_z, bi, bj, bk, block, ni, nj, nk)
-                    s = max(s + 1, first_sample_after(t_exit, t_near, step))
-                    continue
-            # 1. interpolation
-            if (i, j, k) != cell:
-                cell = (i, j, k)
-                corners = cell_corners(data, i, j, k)
-            value = blend_corners(corners, u, v, w)
-            evaluated += 1
-            # 3. classification
-            index, frac = table_position(value, table_lo, table_scale, n_table)
-            alpha = rgba_table[index, 3] * (1.0 - frac) + rgba_table[index + 1, 3] * frac
-            if alpha <= 0.0:
-                s += 1
-                continue
-            cr = rgba_table[index, 0] * (1.0 - frac) + rgba_table[index + 1, 0] * frac
-            cg = rgba_table[index, 1] * (1.0 - frac) + rgba_table[index + 1, 1] * frac
-            cb = rgba_table[index, 2] * (1.0 - frac) + rgba_table[index + 1, 2] * frac
-            if need_gradient:
-                # 2. gradient, interpolated like the value
-                if (i, j, k) != gradient_cell:
-                    gradient_cell = (i, j, k)
-                    corners_x = cell_corners(grad_x, i, j, k)
-                    corners_y = cell_corners(grad_y, i, j, k)
-                    corners_z = cell_corners(grad_z, i, j, k)
-                gx = blend_corners(corners_x, u, v, w)
-                gy = blend_corners(corners_y, u, v, w)
-                gz = blend_corners(corners_z, u, v, w)
-                if use_gradient_opacity:
-                    magnitude = math.sqrt(gx * gx + gy * gy + gz * gz)
-                    gi, gf = table_position(magnitude, gradient_lo, gradient_scale, n_gradient)
-                    alpha *= gradient_table[gi] * (1.0 - gf) + gradient_table[gi + 1] * gf
-                # 4. shading
-                if mode == MODE_SHADED:
-                    cr, cg, cb = shade_blinn_phong(
-                        cr, cg, cb, gx, gy, gz, lx, ly, lz, vx, vy, vz, ambient, diffuse, specular, shininess
-                    )
-            if s == n_full:
-                # The last slab is thinner than a step: correct its opacity for its thickness.
-                alpha = 1.0 - (1.0 - alpha) ** (rest / step)
-            # 5. compositing, front to back: what is still visible through the slabs in front
-            # (the transparency) sees this slab's light alpha * colour.
-            weight = transparency * alpha
-            acc_r += weight * cr
-            acc_g += weight * cg
-            acc_b += weight * cb
-            transparency *= 1.0 - alpha
-            if 1.0 - transparency >= early_stop:
-                break  # early ray termination: what lies behind can change little
-            s += 1
-        out[r, 0] = acc_r
-        out[r, 1] = acc_g
-        out[r, 2] = acc_b
-        out[r, 3] = 1.0 - transparency
-        counts[r] = evaluated
+    block = 1 << shift
+    n_full, rest, n_steps = slabs(t_near, t_far, step)
+    best = -math.inf
+    evaluated = 0
+    s = 0
+    while s < n_steps:
+        t = sample_t(s, t_near, step, n_full, rest)
+        i, u = cell_index(ox + t * dx, ni)
+        j, v = cell_index(oy + t * dy, nj)
+        k, w = cell_index(oz + t * dz, nk)
+        if skip_empty and block_max[i >> shift, j >> shift, k >> shift] <= best:
+            lower, upper = leap_box(i >> shift, j >> shift, k >> shift, 1, block, data.shape)
+            t_exit = box_exit(ox, oy, oz, dx, dy, dz, lower, upper)
+            s = max(s + 1, first_sample_after(t_exit, t_near, step))
+            continue
+        best = max(best, trilinear_at(data, i, j, k, u, v, w))
+        evaluated += 1
+        s += 1
+    return best, evaluated
 
 
 @njit(cache=True, parallel=True, fastmath=FMA)
-def mip_kernel(data, view, grid, step, block_max, block_shift, skip_empty, out, counts):
+def mip_kernel(data, view, grid, step, block_max, shift, skip_empty, tile, out, counts):
     """Maximum intensity projection: ``out[r]`` is the largest sample along pixel r's ray (-inf on a miss).
 
-    Same ``view`` and ``grid`` as :func:`composite_kernel`. A block whose largest sample is no
-    larger than the maximum found so far cannot change the answer and is jumped over.
+    Same ``view``, ``grid`` and tiles as :func:`composite_kernel`.
     """
     width, height, perspective, position, forward, right, up, scale = view
     lower, upper, origin, spacing = grid
-    block = 1 << block_shift
-    ni, nj, nk = data.shape
-    for r in prange(width * height):
-        out[r] = -math.inf
-        counts[r] = 0
-        (ox, oy, oz), (dx, dy, dz), _, t_near, t_far = index_ray(
-            r, width, height, perspective, position, forward, right, up, scale, lower, upper, origin, spacing
-        )
-        if t_far < t_near:
-            continue
-        inv_x, inv_y, inv_z = inverse(dx), inverse(dy), inverse(dz)
-        n_full, rest, n_steps = slabs(t_near, t_far, step)
-        best = -math.inf
-        evaluated = 0
-        s = 0
-        while s < n_steps:
-            t = sample_t(s, t_near, step, n_full, rest)
-            x = min(max(ox + t * dx, 0.0), ni - 1.0)
-            y = min(max(oy + t * dy, 0.0), nj - 1.0)
-            z = min(max(oz + t * dz, 0.0), nk - 1.0)
-            i, u = cell_and_weight(x, ni)
-            j, v = cell_and_weight(y, nj)
-            k, w = cell_and_weight(z, nk)
-            if skip_empty:
-                bi, bj, bk = i >> block_shift, j >> block_shift, k >> block_shift
-                if block_max[bi, bj, bk] <= best:
-                    t_exit = block_exit(ox, oy, oz, inv_x, inv_y, inv_z, bi, bj, bk, block, ni, nj, nk)
-                    s = max(s + 1, first_sample_after(t_exit, t_near, step))
+    tiles_x = (width + tile - 1) // tile
+    tiles_y = (height + tile - 1) // tile
+    n_tiles = tiles_x * tiles_y
+    stride = tile_stride(n_tiles)
+    for task in prange(n_tiles):
+        # Tasks visit the tiles in a scattered order: a thread handed a contiguous range of
+        # tasks gets tiles from all over the image, not one half of it that may be emptier.
+        tile_index = (task * stride) % n_tiles
+        row0 = (tile_index // tiles_x) * tile
+        col0 = (tile_index % tiles_x) * tile
+        for row in range(row0, min(row0 + tile, height)):
+            for col in range(col0, min(col0 + tile, width)):
+                r = row * width + col
+                ray = index_ray(
+                    r, width, height, perspective, position, forward, right, up, scale, lower, upper, origin,
+                    spacing,
+                )  # fmt: skip
+                if ray[4] < ray[3]:
+                    out[r], counts[r] = -math.inf, 0
                     continue
-            value = trilinear_at(data, i, j, k, u, v, w)
-            evaluated += 1
-            best = max(best, value)
-            s += 1
-        out[r] = best
-        counts[r] = evaluated
+                out[r], counts[r] = mip_ray(data, ray, step, block_max, shift, skip_empty)

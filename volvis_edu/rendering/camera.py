@@ -19,7 +19,7 @@ import math
 
 import numpy as np
 
-from .._validate import as_choice, as_finite_scalar, as_positive_int, as_vector
+from .._validate import as_choice, as_finite_scalar, as_points, as_positive_int, as_vector
 from ..fields import Volume, as_volume
 from . import _raycast_kernels as _k
 
@@ -103,9 +103,11 @@ class Camera:
     ) -> Camera:
         """A camera looking at the centre of ``volume`` with the whole box in view.
 
-        ``azimuth = elevation = 0`` looks from +y toward -y (the head phantom's face); azimuth
-        turns the eye about z toward +x, elevation raises it toward +z (degrees). ``zoom > 1``
-        magnifies.
+        ``volume`` is a Volume, an array (origin 0, spacing 1), a prepared volume, or the box
+        itself as ``((x0, x1), (y0, y1), (z0, z1))``. ``azimuth = elevation = 0`` looks from +y
+        toward -y (the head phantom's face); azimuth turns the eye about z toward +x, elevation
+        raises it toward +z (degrees). ``zoom > 1`` magnifies. Looking straight along
+        ``view_up`` (elevation +-90 with the default +z), +y is up instead.
 
         Examples
         --------
@@ -130,10 +132,13 @@ class Camera:
             distance = radius / math.sin(half) / zoom
         else:
             distance = 3.0 * radius  # any distance outside the box works for parallel rays
+        up = as_vector(view_up, 3, "view_up")
+        if np.linalg.norm(np.cross(toward_eye, up)) <= 1e-9 * np.linalg.norm(up):
+            up = np.array([0.0, 1.0, 0.0])  # looking along view_up: any other up will do
         return cls(
             centre + distance * toward_eye,
             centre,
-            view_up,
+            up,
             projection=projection,
             view_angle=view_angle,
             parallel_scale=radius / zoom,
@@ -182,6 +187,40 @@ class Camera:
         _k.rays_kernel(*view, origins, directions)
         return origins, directions
 
+    def project(self, points, size) -> tuple[np.ndarray, np.ndarray]:
+        """Where world points land in an image of ``size``: pixel coordinates and depth.
+
+        The inverse of :meth:`rays`: the ray of pixel (col, row) passes through the points that
+        project to (col + 0.5, row + 0.5). Dividing cubes and the point splatter use it.
+
+        Parameters
+        ----------
+        points : array_like, shape (..., 3)
+            World coordinates.
+        size : (width, height)
+            Image size in pixels.
+
+        Returns
+        -------
+        pixels : ndarray, shape (n, 2)
+            (x, y) in pixels: pixel (col, row) covers [col, col + 1) x [row, row + 1), row 0 at
+            the top. NaN for a perspective point at or behind the eye.
+        depth : ndarray, shape (n,)
+            Distance along the viewing direction from :attr:`position` (orthographic: from the
+            plane through it).
+
+        Examples
+        --------
+        >>> cam = Camera((0, -5, 0), (0, 0, 0), parallel_scale=2.0)
+        >>> pixels, depth = cam.project([[0, 0, 0], [1, 0, 1]], (4, 4))
+        >>> pixels.tolist(), depth.tolist()
+        ([[2.0, 2.0], [3.0, 1.0]], [5.0, 5.0])
+        """
+        pts, _ = as_points(points, 3, "points")
+        out = np.empty((len(pts), 3))
+        _k.project_kernel(self.view_parameters(size), pts, out)
+        return out[:, :2], out[:, 2]
+
     def to_pyvista(self):
         """The same view as a ``pyvista.Camera``: ``plotter.camera = cam.to_pyvista()``.
 
@@ -213,9 +252,16 @@ class Camera:
 
 
 def _bounds(volume) -> np.ndarray:
-    """(3, 2) world bounds of a Volume, an array or a prepared volume (anything with ``bounds``)."""
+    """(3, 2) world bounds of a Volume, an array, a prepared volume or a (3, 2) box."""
     if not isinstance(volume, Volume) and hasattr(volume, "bounds") and hasattr(volume, "spacing"):
         return np.array(volume.bounds, dtype=np.float64)
+    if not isinstance(volume, Volume) and np.shape(volume) == (3, 2):
+        box = np.array(volume, dtype=np.float64)  # a volume has 3 axes, so (3, 2) can only be a box
+        if not np.isfinite(box).all() or (box[:, 1] < box[:, 0]).any():
+            raise ValueError(
+                f"a box must be ((x0, x1), (y0, y1), (z0, z1)) with x0 <= x1 ..., got {box.tolist()}"
+            )
+        return box
     return np.array(as_volume(volume, ndim=3).bounds, dtype=np.float64)
 
 

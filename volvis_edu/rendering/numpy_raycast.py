@@ -13,8 +13,6 @@ from __future__ import annotations
 
 import numpy as np
 
-from .shading import blinn_phong
-
 __all__ = ["index_rays", "march_composite", "march_mip", "trilinear_numpy"]
 
 
@@ -40,7 +38,11 @@ def _cells(data_shape, points):
 
 
 def trilinear_numpy(data, cell, weights):
-    """Trilinear values at many points at once: the 8 corners gathered by fancy indexing."""
+    """Trilinear values at many points at once: the 8 corners gathered by fancy indexing.
+
+    The blend runs in the precision of ``weights`` (and ``data``): the composite renderer passes
+    float32 weights to blend float32 samples in float32, as its kernel does; MIP uses float64.
+    """
     i, j, k = cell[:, 0], cell[:, 1], cell[:, 2]
     u, v, w = weights[:, 0], weights[:, 1], weights[:, 2]
     c00 = data[i, j, k] * (1.0 - u) + data[i + 1, j, k] * u
@@ -78,9 +80,32 @@ def _sample_t(s, t_near, step, n_full, rest):
     return np.where(s < n_full, t_near + (s + 0.5) * step, t_near + n_full * step + 0.5 * rest)
 
 
+def _weights(weights):
+    """The eight trilinear weights of each point, float32, in the corners' order (see ``_corners``)."""
+    u, v, w = weights[:, 0], weights[:, 1], weights[:, 2]
+    u0, v0, w0 = 1 - u, 1 - v, 1 - w
+    return [
+        u0 * v0 * w0,
+        u * v0 * w0,
+        u0 * v * w0,
+        u * v * w0,
+        u0 * v0 * w,
+        u * v0 * w,
+        u0 * v * w,
+        u * v * w,
+    ]
+
+
+def _corners(array, cell):
+    """The values of ``array`` at the 8 corners of each cell: (i,j,k), (i+1,j,k), (i,j+1,k), ..."""
+    i, j, k = cell[:, 0], cell[:, 1], cell[:, 2]
+    return [array[i + di, j + dj, k + dk] for dk in (0, 1) for dj in (0, 1) for di in (0, 1)]
+
+
 def march_composite(
     data,
     grad,
+    normals,
     origins,
     directions,
     world_directions,
@@ -95,46 +120,46 @@ def march_composite(
     gradient_table,
     gradient_lo,
     gradient_scale,
-    use_gradient_opacity,
-    shaded,
-    light,
-    headlight,
-    lighting,
+    shading_table,
     early_stop,
 ):
     """Front-to-back compositing of every ray, all rays advancing together.
 
-    Returns ``(rgba, counts)``: premultiplied (n, 4) colours and opacities, and the number of
-    samples each ray interpolated.
+    ``grad`` (for gradient opacity) and ``normals`` (normal codes, for shading) may be None.
+    Shading reads each cell corner's ``(lit, highlight)`` from ``shading_table`` by its normal
+    code and blends them trilinearly, as the kernel does. Returns ``(rgba, counts)``:
+    premultiplied (n, 4) colours and opacities, and the number of samples each ray interpolated.
     """
     n_rays = len(origins)
     rgba = np.zeros((n_rays, 4))
     transparency = np.ones(n_rays)
     counts = np.zeros(n_rays, dtype=np.int64)
     n_full, rest, n_steps = _slabs(t_near, t_far, step)
-    ambient, diffuse, specular, shininess = lighting
     active = np.flatnonzero(n_steps > 0)
     s = 0
     while active.size:
         # Sample s of every active ray.
         t = _sample_t(s, t_near[active], step, n_full[active], rest[active])
         cell, weights = _cells(data.shape, origins[active] + t[:, None] * directions[active])
-        value = trilinear_numpy(data, cell, weights)
+        weights = weights.astype(np.float32)  # the kernel blends the float32 samples in float32
+        value = trilinear_numpy(data, cell, weights).astype(np.float64)
         counts[active] += 1
         alpha = _table_lookup(alpha_table, value, table_lo, table_scale)
         color = _table_lookup(color_table, value, table_lo, table_scale)
-        if shaded or use_gradient_opacity:
+        if grad is not None:
             g = np.stack([trilinear_numpy(grad[..., c], cell, weights) for c in range(3)], axis=-1)
-            if use_gradient_opacity:
-                alpha = alpha * _table_lookup(
-                    gradient_table, np.linalg.norm(g, axis=1), gradient_lo, gradient_scale
-                )
-            if shaded:
-                view = -world_directions[active]
-                color = blinn_phong(
-                    color, g, view if headlight else light, view,
-                    ambient=ambient, diffuse=diffuse, specular=specular, shininess=shininess,
-                )  # fmt: skip
+            factor = _table_lookup(
+                gradient_table, np.linalg.norm(g.astype(np.float64), axis=1), gradient_lo, gradient_scale
+            )
+            alpha = alpha * factor
+        if normals is not None:
+            corner_weights = _weights(weights)
+            codes = _corners(normals, cell)
+            lit = sum(wc * shading_table[code, 0] for wc, code in zip(corner_weights, codes, strict=True))
+            highlight = sum(
+                wc * shading_table[code, 1] for wc, code in zip(corner_weights, codes, strict=True)
+            )
+            color = color * lit.astype(np.float64)[:, None] + highlight.astype(np.float64)[:, None]
         # The last slab of a ray may be thinner than a step: its opacity is corrected for that.
         last = s == n_full[active]
         alpha = np.where(last, 1.0 - (1.0 - alpha) ** (rest[active] / step), alpha)
@@ -142,7 +167,7 @@ def march_composite(
         weight = transparency[active] * alpha
         rgba[active, :3] += weight[:, None] * color
         transparency[active] *= 1.0 - alpha
-        finished = (1.0 - transparency[active] >= early_stop) | (s + 1 >= n_steps[active])
+        finished = (transparency[active] <= 1.0 - early_stop) | (s + 1 >= n_steps[active])
         active = active[~finished]
         s += 1
     rgba[:, 3] = 1.0 - transparency

@@ -30,7 +30,8 @@ ENGINES = ("numba", "numpy")
 
 
 class RenderVolume:
-    """A volume made ready for repeated rendering: float32 samples, gradient and block ranges cached.
+    """A volume made ready for repeated rendering: float32 samples; gradient, normal codes, block
+    ranges and the last transfer function's empty-space map cached.
 
     :func:`render` accepts one in place of a :class:`~volvis_edu.Volume` (VTK keeps the same
     things between frames). Build it with :func:`prepare`. The samples are copied, so changing
@@ -44,7 +45,9 @@ class RenderVolume:
         self.spacing = vol.spacing.copy()
         self.shape = self.data.shape
         self._gradient = None
+        self._normals = None
         self._blocks: dict[int, tuple[np.ndarray, np.ndarray]] = {}
+        self._skipping: tuple[tuple, tuple] | None = None
 
     @property
     def bounds(self) -> np.ndarray:
@@ -63,6 +66,17 @@ class RenderVolume:
             self._gradient = gradient(Volume(self.data, self.origin, self.spacing))
         return self._gradient
 
+    def normals(self) -> np.ndarray:
+        """Every sample's normal -grad f / |grad f| as a uint16 octahedral code, computed on first use.
+
+        What the shaded renderer reads per cell corner (2 bytes where the gradient takes 12); see
+        ``_raycast_kernels.encode_normal``.
+        """
+        if self._normals is None:
+            self._normals = np.empty(self.shape, dtype=np.uint16)
+            _k.normal_codes_kernel(self.gradient(), self._normals)
+        return self._normals
+
     def block_ranges(self, block: int) -> tuple[np.ndarray, np.ndarray]:
         """Per block of ``block`` cells: the smallest and largest sample (see the kernel)."""
         if block not in self._blocks:
@@ -72,6 +86,22 @@ class RenderVolume:
             _k.block_minmax_kernel(self.data, block, low, high)
             self._blocks[block] = (low, high)
         return self._blocks[block]
+
+    def skipping(self, block: int, tf: TransferFunction, alpha_table) -> tuple:
+        """What the composite kernel needs to skip empty space for this transfer function.
+
+        ``(leap, visible_lower, visible_upper)``: per block the chessboard distance to the
+        nearest block that may hold a non-transparent sample (0 for those), and the index-space
+        box around them. Kept for the last transfer function and block size used, as VTK keeps
+        its space-leaping flags until the transfer function changes.
+        """
+        key = (block, tf.range, np.asarray(alpha_table, dtype=np.float64).tobytes())
+        if self._skipping is None or self._skipping[0] != key:
+            visible = visible_blocks(*self.block_ranges(block), tf, alpha_table)
+            leap = np.empty(visible.shape, dtype=np.uint8)
+            _k.leap_distance_kernel(visible, leap)
+            self._skipping = (key, (leap, *_visible_box(visible, block, self.shape)))
+        return self._skipping[1]
 
 
 def prepare(volume) -> RenderVolume:
@@ -111,11 +141,26 @@ def visible_blocks(block_min, block_max, tf: TransferFunction, alpha_table) -> n
     return nonzero[last + 1] - nonzero[first] > 0
 
 
-def _chunk(view) -> int:
-    """Rays per chunk handed to a thread: two image rows. Threads take chunks as they finish
-    (instead of one fixed half of the image each), so a busy half of the image, or a core shared
-    with other work, does not leave the other threads idle."""
-    return 2 * int(view[0])
+#: Pixels per side of the square tiles the kernels hand to threads. Threads take tiles as they
+#: finish (not one fixed half of the image each), so a busy part of the image, or a core shared
+#: with other work, does not leave the other threads idle; and the rays of a tile read
+#: neighbouring cells, which stay in the cache from one ray to the next.
+TILE = 16
+
+
+def shading_table(light, view, ambient, diffuse, specular, shininess) -> np.ndarray:
+    """Blinn-Phong ``(lit, highlight)`` per normal code, shape (65536, 2) float32, for one frame.
+
+    ``light`` and ``view`` are unit vectors toward the light and the eye. One table serves every
+    ray: exact for parallel rays; for a perspective camera the renderer passes the central
+    viewing direction, as VTK's CPU ray caster does.
+    """
+    halfway = light + view
+    norm = np.linalg.norm(halfway)
+    halfway = halfway / norm if norm > 0 else np.zeros(3)
+    table = np.empty((_k.NO_NORMAL + 1, 2), dtype=np.float32)
+    _k.shading_table_kernel(light, halfway, ambient, diffuse, specular, shininess, table)
+    return table
 
 
 def _visible_box(visible, block: int, shape) -> tuple[np.ndarray, np.ndarray]:
@@ -139,7 +184,7 @@ def render(
     unit_distance: float | None = None,
     early_stop: float = 0.99,
     skip_empty: bool = True,
-    block: int = 8,
+    block: int = 4,
     light=None,
     ambient: float = 0.25,
     diffuse: float = 0.75,
@@ -163,7 +208,11 @@ def render(
         Default :meth:`Camera.fit` of the volume (orthographic, from +y).
     mode : {"composite", "shaded", "mip"}, optional
         ``"composite"``: emission-absorption, unshaded. ``"shaded"``: the same with each
-        sample's colour lit by Blinn-Phong from the gradient. ``"mip"``: maximum intensity
+        sample's colour lit by Blinn-Phong, the normal being -grad f / |grad f|: the eight
+        corners of the sample's cell are lit (their normals quantised to one of 65025
+        directions, about 0.8 degrees apart) and their lighting is blended trilinearly, as
+        VTK's CPU ray caster does. One light and view direction serve the whole frame (for a
+        perspective camera, the central viewing direction). ``"mip"``: maximum intensity
         projection, the largest value on the ray classified by ``tf`` (opacity uncorrected).
     step : float, optional
         Distance between samples along a ray, in voxels (the smallest spacing). Default 0.5.
@@ -180,10 +229,11 @@ def render(
         Early ray termination: a ray stops once its opacity reaches this, in (0, 1]. 1 stops
         only on a fully opaque sample (no change to the image). Default 0.99.
     skip_empty : bool, optional
-        Jump over blocks of ``block`` cells whose values all get zero opacity (for MIP:
-        whose values cannot beat the maximum so far). The image is the same either way.
+        Leap over blocks of ``block`` cells whose values all get zero opacity, as many at once
+        as are empty around the ray (for MIP: blocks whose values cannot beat the maximum so
+        far). The image is the same either way.
     block : int, optional
-        Block size (cells per axis) for empty-space skipping, a power of two. Default 8.
+        Block size (cells per axis) for empty-space skipping, a power of two. Default 4.
     light : sequence of 3 floats, optional
         Direction from the scene toward the light (world). Default a headlight at the eye.
     ambient, diffuse, specular, shininess : float, optional
@@ -270,9 +320,9 @@ def render(
         block_max = rv.block_ranges(block)[1]
         if engine == "numba":
             best = np.empty(n_rays, dtype=np.float64)
-            with numba.parallel_chunksize(_chunk(view)):
+            with numba.parallel_chunksize(1):
                 _k.mip_kernel(
-                    rv.data, view, grid, step_world, block_max, shift, bool(skip_empty), best, counts
+                    rv.data, view, grid, step_world, block_max, shift, bool(skip_empty), TILE, best, counts
                 )
         else:
             best, counts = numpy_raycast.march_mip(rv.data, *rays[:2], *rays[3:], step_world)
@@ -283,38 +333,42 @@ def render(
     else:
         alpha_table = correct_opacity(table[:, 3], step_world, unit)
         gradient_info = tf.gradient_table()
-        use_gradient = mode == "shaded" or gradient_info is not None
-        grad = rv.gradient() if use_gradient else np.zeros((2, 2, 2, 3), dtype=np.float32)
         if gradient_info is None:
             g_lo, g_scale, g_table = 0.0, 1.0, np.ones(2)
         else:
             g_lo, g_hi, g_table = gradient_info
             g_scale = (len(g_table) - 1) / (g_hi - g_lo)
+        grad = rv.gradient() if gradient_info is not None else None
         shaded = mode == "shaded"
+        normals = rv.normals() if shaded else None
+        shades = np.zeros((1, 2), dtype=np.float32)  # read only when shading
+        if shaded:
+            # One light and view direction for the frame (see shading_table): toward the eye.
+            forward = camera.basis()[0]
+            shades = shading_table(-forward if light is None else light_dir, -forward, ka, kd, ks, shininess)
+        rgba_table = np.column_stack([color_table, alpha_table])
+        # each row: the entry, then the step to the next one (the kernel reads one row per sample)
+        steps = np.vstack([np.diff(rgba_table, axis=0), np.zeros((1, 4))])
+        interpolation_table = np.ascontiguousarray(np.hstack([rgba_table, steps]))
         if engine == "numba":
-            visible = (
-                visible_blocks(*rv.block_ranges(block), tf, alpha_table)
-                if skip_empty
-                else np.ones((1, 1, 1), dtype=bool)
-            )
-            visible_lower, visible_upper = _visible_box(visible, block, rv.shape)
+            if skip_empty:
+                skipping = (True, *rv.skipping(block, tf, alpha_table))
+            else:
+                skipping = (False, np.zeros((1, 1, 1), dtype=np.uint8), np.zeros(3), np.zeros(3))
             rgba = np.empty((n_rays, 4), dtype=np.float64)
-            with numba.parallel_chunksize(_chunk(view)):
+            with numba.parallel_chunksize(1):
                 _k.composite_kernel(
-                    rv.data, grad[..., 0], grad[..., 1], grad[..., 2], view, grid, step_world,
-                    np.column_stack([color_table, alpha_table]), lo, table_scale,
-                    g_table, g_lo, g_scale, gradient_info is not None,
-                    _k.MODE_SHADED if shaded else _k.MODE_COMPOSITE, light_dir, light is None,
-                    ka, kd, ks, shininess, visible, shift, visible_lower, visible_upper, bool(skip_empty),
-                    early_stop, rgba, counts,
+                    rv.data, grad, normals, view, grid, step_world,
+                    (interpolation_table, lo, table_scale, g_table, g_lo, g_scale, gradient_info is not None),
+                    shades, (skipping[0], skipping[1], shift, skipping[2], skipping[3]),
+                    early_stop, TILE, rgba, counts,
                 )  # fmt: skip
         else:
             rgba, counts = numpy_raycast.march_composite(
-                rv.data, grad, *rays, step_world,
+                rv.data, grad, normals, *rays, step_world,
                 color_table=color_table, alpha_table=alpha_table, table_lo=lo, table_scale=table_scale,
-                gradient_table=g_table, gradient_lo=g_lo, gradient_scale=g_scale,
-                use_gradient_opacity=gradient_info is not None, shaded=shaded, light=light_dir,
-                headlight=light is None, lighting=(ka, kd, ks, shininess), early_stop=early_stop,
+                gradient_table=g_table, gradient_lo=g_lo, gradient_scale=g_scale, shading_table=shades,
+                early_stop=early_stop,
             )  # fmt: skip
 
     image = rgba.reshape(height * ss, width * ss, 4)
