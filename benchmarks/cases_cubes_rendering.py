@@ -11,15 +11,14 @@ from __future__ import annotations
 
 import datasets_gen
 from benchmarks.runner import case
-from volvis_edu import dividing_cubes, marching_cubes, opaque_cubes
-from volvis_edu.dividing import ViewCamera
+from volvis_edu import Camera, dividing_cubes, marching_cubes, opaque_cubes
 
 GRID = {"tiny": 16, "small": 128, "full": 256}
 
 
 def _field(size):
     vol = datasets_gen.metaballs(size=GRID[size], n=5, seed=0)
-    return vol, ViewCamera.fit(vol, azimuth=35, elevation=25, zoom=1.8)
+    return vol, Camera.fit(vol, azimuth=35, elevation=25, zoom=1.8)
 
 
 def _vtk_frame(mesh, camera, pixels):

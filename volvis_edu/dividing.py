@@ -52,10 +52,6 @@ _CHUNK = 4096  # surface cells subdivided together: bounds the memory of the dee
 # Camera: the ray caster's (volvis_edu.Camera), so both renderers agree on every pixel
 # ---------------------------------------------------------------------------------------------
 
-#: The name this module's camera had before it became :class:`volvis_edu.Camera`; kept only until
-#: benchmarks/cases_cubes_rendering.py imports ``Camera`` instead.
-ViewCamera = Camera
-
 
 def _camera(camera) -> Camera:
     if isinstance(camera, Camera):
