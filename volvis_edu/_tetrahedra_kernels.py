@@ -35,27 +35,10 @@ import numpy as np
 from numba import njit, prange
 
 from ._fields_kernels import central_difference
-from .cubes._kernels import _unit, edge_fraction
+from .cubes._kernels import _classify_plane, _row_codes, _unit, edge_fraction
 
 #: Number of edge types (rows of ``edge_types``).
 N_TYPES = 10
-
-
-@njit(cache=True, inline="always")
-def _classify_plane(data, i, iso, bits):
-    """bits[j, k] = 1 where sample (i, j, k) is above the iso-value (ties count as above)."""
-    ny, nz = bits.shape
-    for j in range(ny):
-        for k in range(nz):
-            bits[j, k] = data[i, j, k] >= iso
-
-
-@njit(cache=True, inline="always")
-def _row_codes(p, q, j, codes):
-    """The corners v0..v3 of the cells of row j at height k, as 4 bits (corner numbering of
-    marching cubes): the cube index of cell k is ``codes[k] | codes[k + 1] << 4``."""
-    for k in range(codes.shape[0]):
-        codes[k] = p[j, k] | (q[j, k] << 1) | (q[j + 1, k] << 2) | (p[j + 1, k] << 3)
 
 
 @njit(cache=True)
