@@ -243,7 +243,7 @@ def composite_slices(slices) -> np.ndarray:
 # -- classification, once per volume and transfer function ---------------------------------------
 
 
-class ClassifiedVolume:
+class ClassifiedVolume(RenderVolume):
     """A volume classified by a transfer function, kept for rendering many views.
 
     Build it with :func:`classify`; :func:`render_slices` and :func:`splat` accept it in place of
@@ -255,27 +255,13 @@ class ClassifiedVolume:
     """
 
     def __init__(self, volume, tf: TransferFunction):
-        vol = _as_volume(volume)
         if not isinstance(tf, TransferFunction):
             raise TypeError(f"tf must be a TransferFunction, got {type(tf).__name__}")
-        self.data = np.ascontiguousarray(vol.data, dtype=np.float32)
-        self.origin = vol.origin.copy()
-        self.spacing = vol.spacing.copy()
-        self.shape = self.data.shape
+        # The samples, box and voxel size are the ray caster's (RenderVolume): one definition.
+        super().__init__(_as_volume(volume))
         self.tf = tf
         self._fields: dict[str, np.ndarray] = {"values": self.data}
         self._stacks: dict[tuple[int, str], np.ndarray] = {}
-
-    @property
-    def bounds(self) -> np.ndarray:
-        """(3, 2) array of the box's (low, high) world coordinates per axis."""
-        upper = self.origin + (np.asarray(self.shape) - 1) * self.spacing
-        return np.stack([self.origin, upper], axis=1)
-
-    @property
-    def voxel(self) -> float:
-        """The default ``unit_distance``: the smallest spacing (as for the ray caster)."""
-        return float(self.spacing.min())
 
     def _field(self, name: str) -> np.ndarray:
         if name not in self._fields:
