@@ -38,11 +38,12 @@ def _seconds(cell) -> float | None:
 def run_lesson(path: Path, workdir: Path) -> tuple[float, list[tuple[float, int]]]:
     """Execute one notebook; return the total seconds and (seconds, index) of its cells, slowest first."""
     import nbformat
-    from nbclient import NotebookClient
+
+    from volvis_edu._notebook_client import sliced_polling_client
 
     nb = nbformat.read(path, as_version=4)
     started = time.monotonic()
-    NotebookClient(
+    sliced_polling_client()(
         nb, timeout=900, kernel_name="python3", resources={"metadata": {"path": str(workdir)}}
     ).execute()
     total = time.monotonic() - started

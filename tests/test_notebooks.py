@@ -7,11 +7,10 @@ The student's versions (``lessons/``) run to their end in JupyterLab instead, in
 import json
 import os
 from pathlib import Path
-from queue import Empty
-from time import monotonic
 
 import pytest
 
+from volvis_edu._notebook_client import sliced_polling_client
 from volvis_edu._paths import lessons_dir, solutions_dir
 from volvis_edu.grading.release import release
 
@@ -20,47 +19,6 @@ pytestmark = pytest.mark.slow
 
 SOLUTIONS = sorted(solutions_dir().glob("*.ipynb"))
 LESSONS = sorted(lessons_dir().glob("*.ipynb"))
-
-
-POLL_SLICE = 2.0  # seconds
-
-
-def _poll_in_slices(channel):
-    """Make ``channel.get_msg`` wait in short slices, polling the socket afresh each time.
-
-    Rarely the kernel's reply to a cell with ipywidgets sits in the socket while the client
-    keeps waiting (nbclient issue 312: kernel idle, client idle in its event loop): one long
-    ``poll`` on the ZMQ socket misses the wake-up. A new ``poll`` checks the socket's events
-    first, so asking again every couple of seconds picks such a message up.
-    """
-    get_msg = channel.get_msg
-
-    async def sliced_get_msg(timeout=None):
-        deadline = None if timeout is None else monotonic() + timeout
-        while True:
-            left = POLL_SLICE if deadline is None else max(0.0, min(POLL_SLICE, deadline - monotonic()))
-            try:
-                return await get_msg(timeout=left)
-            except Empty:
-                if deadline is not None and monotonic() >= deadline:
-                    raise
-
-    channel.get_msg = sliced_get_msg
-
-
-def _sliced_polling_client():
-    """nbclient's client polling in slices; built on first use, since importing nbclient (and
-    nbformat's schema validator) costs seconds that collecting the fast lane should not pay."""
-    from nbclient import NotebookClient
-
-    class SlicedPollingClient(NotebookClient):
-        async def async_start_new_kernel_client(self):
-            kc = await super().async_start_new_kernel_client()
-            _poll_in_slices(kc.shell_channel)
-            _poll_in_slices(kc.iopub_channel)
-            return kc
-
-    return SlicedPollingClient
 
 
 def execute(path: Path, tmp_path: Path, *, strict: bool):
@@ -73,11 +31,11 @@ def execute(path: Path, tmp_path: Path, *, strict: bool):
     if strict:
         os.environ["VOLVIS_EDU_CHECK_STRICT"] = "1"
     try:
-        # A cell here takes seconds. Should a reply still get lost (see _poll_in_slices), time
+        # A cell here takes seconds. Should a reply still get lost (see volvis_edu._notebook_client), time
         # out early and run the notebook once more in a fresh kernel rather than fail the build.
         for attempt in (1, 2):
             nb = nbformat.read(path, as_version=4)
-            client = _sliced_polling_client()(
+            client = sliced_polling_client()(
                 nb, timeout=240, kernel_name="python3", resources={"metadata": {"path": str(tmp_path)}}
             )
             try:

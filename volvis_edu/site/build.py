@@ -107,7 +107,8 @@ def _readme_topics(readme: Path) -> dict[str, str]:
 def execute_lesson(lesson: Lesson, scenes: Path, workdir: Path) -> dict:
     """Run the solution notebook (all checks must pass) and return it with its outputs."""
     import nbformat
-    from nbclient import NotebookClient
+
+    from .._notebook_client import sliced_polling_client
 
     nb = nbformat.read(lesson.path, as_version=4)
     setup = nbformat.v4.new_code_cell(
@@ -126,7 +127,7 @@ def execute_lesson(lesson: Lesson, scenes: Path, workdir: Path) -> dict:
     os.environ.update(overrides)
     os.environ.pop("MPLBACKEND", None)  # the kernel's inline backend must draw the figures
     try:
-        client = NotebookClient(
+        client = sliced_polling_client()(
             nb,
             timeout=CELL_TIMEOUT_S,
             kernel_name="python3",
