@@ -147,3 +147,14 @@ def test_a_grader_failure_still_leaves_a_results_file_for_the_student(tmp_path, 
     check_results_json(results)
     assert results["score"] == 0 and "tell your instructor" in results["output"]
     assert "secret" not in json.dumps(results)
+
+
+def test_an_empty_seed_file_argument_is_refused_not_replaced_by_the_environment(
+    tmp_path, monkeypatch, capsys
+):
+    # `--seed-file="$SEED_FILE"` with the variable unset: the kit must not quietly carry another seed.
+    monkeypatch.setenv("VOLVIS_EDU_SEED", "a seed from the environment")
+    kit = tmp_path / "autograder.zip"
+    assert main(["gradescope", LESSON, "--seed-file=", f"--out={kit}"]) == 2
+    assert not kit.exists()
+    assert "volvis-edu gradescope:" in capsys.readouterr().err

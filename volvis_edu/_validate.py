@@ -253,9 +253,9 @@ def as_unit_vector(value, name: str, *, batch: bool = False) -> np.ndarray:
         if v.shape[-1:] != (3,):
             raise ValueError(f"{name} must have shape (..., 3), got {v.shape}")
     else:
-        v = as_vector(value, 3, name) if np.ndim(value) != 0 else None
-        if v is None:
+        if np.ndim(value) == 0:
             raise ValueError(f"{name} must be a direction of 3 numbers, got {value!r}")
+        v = as_vector(value, 3, name)
     if not np.isfinite(v).all():
         raise ValueError(f"{name} must be finite, non-zero vectors")
     scale = np.max(np.abs(v), axis=-1, keepdims=True)

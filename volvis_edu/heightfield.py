@@ -57,7 +57,7 @@ def height_field_faces(shape: tuple[int, int]) -> np.ndarray:
     nx, ny = (int(n) for n in shape)
     if nx < 2 or ny < 2:
         raise ValueError(f"shape must be at least (2, 2) to have a cell, got {shape}")
-    dtype = np.int32 if nx * ny <= np.iinfo(np.int32).max else np.int64
+    dtype: type[np.signedinteger] = np.int32 if nx * ny <= np.iinfo(np.int32).max else np.int64
     i, j = np.meshgrid(np.arange(nx - 1, dtype=dtype), np.arange(ny - 1, dtype=dtype), indexing="ij")
     a = (i * ny + j).ravel()
     b, c, d = a + ny, a + ny + 1, a + 1  # the vertex of sample [i, j] has index i * ny + j

@@ -134,7 +134,7 @@ def _corner_number(xyz) -> int:
 def _as_split(split) -> int:
     if isinstance(split, bool) or not isinstance(split, Real | np.integer) or split not in SPLITS:
         raise ValueError(f"split must be 5 or 6 (tetrahedra per cube), got {split!r}")
-    return int(split)
+    return SPLITS[SPLITS.index(split)]  # the plain int equal to split (which may be 6.0 or np.int64(6))
 
 
 @cache
@@ -211,7 +211,8 @@ def _edge_key(a: int, b: int) -> tuple[int, int, int, int]:
     for t, (start, end) in enumerate(EDGE_TYPES):
         ends = {tuple(low + start), tuple(low + end)}
         if ends == {tuple(pa), tuple(pb)}:
-            return (*(int(x) for x in low), t)
+            di, dj, dk = (int(x) for x in low)
+            return (di, dj, dk, t)
     raise ValueError(f"corners {a} and {b} are not joined by a grid edge or diagonal")
 
 
@@ -259,7 +260,7 @@ def tetra_table() -> tuple[tuple[tuple[int, int, int], ...], ...]:
     >>> [len(t) for t in tetra_table()]
     [0, 1, 1, 2, 1, 2, 2, 1, 1, 2, 2, 1, 2, 1, 1, 0]
     """
-    table = []
+    table: list[tuple[tuple[int, int, int], ...]] = []
     for case in range(16):
         above = [(case >> n) & 1 for n in range(4)]
         crossed = [m for m, (a, b) in enumerate(TET_EDGES) if above[a] != above[b]]
@@ -414,7 +415,7 @@ def _cell_tables(split: int, flip: bool):
     mode = 0 if split == 6 else (1 if flip else 2)
     table = tetra_table()
     start = np.zeros((2, 257), dtype=np.int64)
-    keys = []
+    keys: list[np.ndarray] = []
     for parity in (0, 1):
         p = parity if mode == 1 else 0
         tets, tet_keys = cube_tetrahedra(split, p), cell_edge_keys(split, p)

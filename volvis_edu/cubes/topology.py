@@ -162,7 +162,7 @@ def cell_triangles(corners, iso, method: str = "decider") -> list[tuple[int, int
             sub += 1 << m
     g = np.array([c[tuple(CORNERS[n])] - iso for n in range(8)])
     entry = int(int_start[sub]) + (int(interior_bits(g, n_int[sub], int_tests[sub])) if n_int[sub] else 0)
-    return [tuple(int(e) for e in t) for t in tri_edges[tri_start[entry] : tri_start[entry + 1]]]
+    return [(int(e0), int(e1), int(e2)) for e0, e1, e2 in tri_edges[tri_start[entry] : tri_start[entry + 1]]]
 
 
 def cell_topology(corners, iso, method: str = "decider") -> CellTopology:
@@ -239,11 +239,11 @@ def _sampled(cells: np.ndarray, iso: float, r: int):
     decided &= ~((a == d) & (b == c) & (a != b)).any(axis=(1, 2, 3))
     face_up, _ = ndimage.label(faces, _ONLY_WITHIN[2])
     face_down, _ = ndimage.label(~faces, _ONLY_WITHIN[2])
-    at = []  # (face, corner, row, column) of every corner of every face
+    face_corners = []  # (face, corner, row, column) of every corner of every face
     for f, (axis, _side) in enumerate(_FACE_AXES):
         others = [x for x in range(3) if x != axis]
-        at += [(f, n, CORNERS[n, others[0]] * r, CORNERS[n, others[1]] * r) for n in FACES[f]]
-    at = np.array(at)
+        face_corners += [(f, n, CORNERS[n, others[0]] * r, CORNERS[n, others[1]] * r) for n in FACES[f]]
+    at = np.array(face_corners)
     face_label = np.where(
         up[:, ix[at[:, 1], 0], ix[at[:, 1], 1], ix[at[:, 1], 2]],
         face_up[:, at[:, 0], at[:, 2], at[:, 3]],
@@ -413,7 +413,9 @@ def mesh_cell_topologies(vertices, faces, n_cells: int) -> list[CellTopology]:
     for m in range(n_cells):
         tris = f[order[bounds[m] : bounds[m + 1]]]
         origin = STRIDE * np.array(np.unravel_index(m, (side,) * 3))
-        key_of, edge_of, triangles = {}, {}, []
+        key_of: dict[tuple[float, ...], int] = {}
+        edge_of: dict[int, int] = {}
+        triangles: list[tuple[int, ...]] = []
         for t in tris:
             ids = []
             for x in t:

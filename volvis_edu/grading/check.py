@@ -121,7 +121,7 @@ def check(exercise, fn=None, *, pictures: bool = True) -> CheckReport:
         key = exercise
     ex = exercise if isinstance(exercise, Exercise) else get_exercise(key)
     report = CheckReport(ex, run_public_cases(ex, fn))
-    if pictures and ex.picture is not None and report.implemented:
+    if pictures and report.implemented:
         _show_first_failure_picture(ex, report)
     if os.environ.get(STRICT_ENV) and report.implemented and not report.passed:
         raise AssertionError(repr(report))
@@ -130,7 +130,7 @@ def check(exercise, fn=None, *, pictures: bool = True) -> CheckReport:
 
 def _show_first_failure_picture(ex: Exercise, report: CheckReport) -> None:
     failed = [o for o in report.outcomes if o.status == "fail"]
-    if not failed:
+    if ex.picture is None or not failed:
         return
     try:
         from IPython import get_ipython

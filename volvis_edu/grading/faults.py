@@ -77,18 +77,22 @@ def _mutations(node: ast.AST) -> Iterator[tuple[str, ast.AST]]:
     if isinstance(node, ast.Compare):
         for k, op in enumerate(node.ops):
             if type(op) in _COMPARE_SWAP:
-                new = copy.deepcopy(node)
-                new.ops[k] = _COMPARE_SWAP[type(op)]()
-                yield f"{type(op).__name__} -> {type(new.ops[k]).__name__}", new
+                compare = copy.deepcopy(node)
+                compare.ops[k] = _COMPARE_SWAP[type(op)]()
+                yield f"{type(op).__name__} -> {type(compare.ops[k]).__name__}", compare
     elif isinstance(node, ast.BinOp | ast.AugAssign) and type(node.op) in _BINOP_SWAP:
-        new = copy.deepcopy(node)
-        new.op = _BINOP_SWAP[type(node.op)]()
-        yield f"{type(node.op).__name__} -> {type(new.op).__name__}", new
-    elif isinstance(node, ast.Constant) and type(node.value) in (int, float):
+        binop = copy.deepcopy(node)
+        binop.op = _BINOP_SWAP[type(node.op)]()
+        yield f"{type(node.op).__name__} -> {type(binop.op).__name__}", binop
+    elif (
+        isinstance(node, ast.Constant)
+        and isinstance(node.value, int | float)
+        and not isinstance(node.value, bool)
+    ):
         for delta in (1, -1):
-            new = copy.deepcopy(node)
-            new.value = node.value + delta
-            yield f"{node.value!r} -> {new.value!r}", new
+            constant = copy.deepcopy(node)
+            constant.value = node.value + delta
+            yield f"{node.value!r} -> {constant.value!r}", constant
     elif isinstance(node, ast.UnaryOp) and isinstance(node.op, ast.USub):
         yield "sign dropped", copy.deepcopy(node.operand)
 
@@ -103,11 +107,13 @@ class _Replace(ast.NodeTransformer):
         return super().visit(node)
 
 
-def _candidates(tree: ast.AST, lines: set[int]) -> list[tuple[ast.AST, str, ast.AST]]:
+def _candidates(tree: ast.AST, lines: set[int]) -> list[tuple[ast.expr | ast.stmt, str, ast.AST]]:
+    # _mutations changes only expressions and statements (nodes with a line number).
     return [
         (node, change, replacement)
         for node in ast.walk(tree)
-        if getattr(node, "lineno", None) in lines
+        if isinstance(node, ast.expr | ast.stmt)
+        and node.lineno in lines
         and not (isinstance(node, ast.Constant) and isinstance(node.value, bool))
         for change, replacement in _mutations(node)
     ]

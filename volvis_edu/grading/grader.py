@@ -155,6 +155,9 @@ class _Batch:
             stderr=self.log,
             start_new_session=True,
         )
+        # Both are pipes, which Popen's types cannot express: narrowed once, for every later use.
+        assert self.proc.stdin is not None and self.proc.stdout is not None
+        self.stdin, self.stdout = self.proc.stdin, self.proc.stdout
         self.workdir = workdir
         self._buf = b""
         why = self._read_line(STARTUP_TIMEOUT, "the graders' process did not start")
@@ -169,8 +172,8 @@ class _Batch:
             except _NotStarted as exc:
                 return str(exc)
         try:
-            self.proc.stdin.write((json.dumps(item) + "\n").encode())
-            self.proc.stdin.flush()
+            self.stdin.write((json.dumps(item) + "\n").encode())
+            self.stdin.flush()
         except OSError:
             return self._gone("the graders' process could not be reached")
         return self._read_line(timeout, f"grading took longer than {timeout:g} s and was stopped")
@@ -178,7 +181,7 @@ class _Batch:
     def _read_line(self, timeout: float, late: str) -> str:
         """Wait for the next protocol line: ``""``, or why none came (the process is then gone)."""
         deadline = time.monotonic() + timeout
-        fd = self.proc.stdout.fileno()
+        fd = self.stdout.fileno()
         while b"\n" not in self._buf:
             left = deadline - time.monotonic()
             if left <= 0:
@@ -209,7 +212,7 @@ class _Batch:
             return
         if not kill:
             try:
-                self.proc.stdin.close()
+                self.stdin.close()
                 self.proc.wait(timeout=30)
             except (OSError, subprocess.TimeoutExpired):
                 kill = True
@@ -219,7 +222,7 @@ class _Batch:
             except (ProcessLookupError, PermissionError):
                 pass
             self.proc.wait()
-        for stream in (self.proc.stdin, self.proc.stdout):
+        for stream in (self.stdin, self.stdout):
             try:
                 stream.close()
             except OSError:

@@ -187,10 +187,12 @@ def configure_parser(p: argparse.ArgumentParser) -> None:
 
 
 def run_kit(args: argparse.Namespace) -> int:
-    from .cli import read_seed
+    from .sandbox import read_secret_file
 
     try:
-        seed = read_seed(argparse.Namespace(seed_file=args.seed_file, seed=None))
+        # The named file only: an empty --seed-file (an unset shell variable) is an error, not a
+        # fall back to VOLVIS_EDU_SEED.
+        seed = read_secret_file(args.seed_file)
     except (ValueError, OSError) as exc:
         print(f"volvis-edu gradescope: {clean_line(exc)}", file=sys.stderr)
         return 2

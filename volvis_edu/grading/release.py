@@ -14,7 +14,6 @@ differs from what its solution makes or a solution is not canonical.
 from __future__ import annotations
 
 import json
-import re
 from pathlib import Path
 
 from .submission import SOLUTION_BEGIN, SOLUTION_END
@@ -31,7 +30,7 @@ def strip_solutions(source: str, *, where: str = "") -> str:
             if inside:
                 raise ValueError(f"{where}: line {number}: {SOLUTION_BEGIN} inside another solution block")
             inside = True
-            indent = re.match(r"\s*", line).group(0)
+            indent = line[: len(line) - len(line.lstrip())]
             out.append(f"{indent}# YOUR CODE HERE\n{indent}{STUB}\n")
             continue
         if stripped.startswith(SOLUTION_END):

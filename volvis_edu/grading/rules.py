@@ -5,6 +5,7 @@
 
 from __future__ import annotations
 
+from .exercise import Rule
 from .registry import available_lessons, load_lesson
 
 
@@ -29,7 +30,7 @@ def rules_markdown() -> str:
             "|---|---|---|---|---|",
         ]
         for ex in load_lesson(lesson):
-            rules = list(ex.rules) or [None]
+            rules: list[Rule | None] = list(ex.rules) or [None]
             for k, rule in enumerate(rules):
                 name = f"`{ex.id}`" if k == 0 else ""
                 count = str(len(ex.mistakes)) if k == 0 else ""
