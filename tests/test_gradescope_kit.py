@@ -158,3 +158,15 @@ def test_an_empty_seed_file_argument_is_refused_not_replaced_by_the_environment(
     assert main(["gradescope", LESSON, "--seed-file=", f"--out={kit}"]) == 2
     assert not kit.exists()
     assert "volvis-edu gradescope:" in capsys.readouterr().err
+
+
+@pytest.mark.parametrize("content", ["", "\n  \n"], ids=["empty", "blank"])
+def test_an_empty_seed_file_is_a_one_line_error(tmp_path, capsys, content):
+    seed_file = tmp_path / "seed.txt"
+    seed_file.write_text(content)
+    seed_file.chmod(0o600)
+    kit = tmp_path / "autograder.zip"
+    assert main(["gradescope", LESSON, f"--seed-file={seed_file}", f"--out={kit}"]) == 2
+    err = capsys.readouterr().err
+    assert err.startswith("volvis-edu gradescope:") and "Traceback" not in err
+    assert not kit.exists()

@@ -193,10 +193,10 @@ def run_kit(args: argparse.Namespace) -> int:
         # The named file only: an empty --seed-file (an unset shell variable) is an error, not a
         # fall back to VOLVIS_EDU_SEED.
         seed = read_secret_file(args.seed_file)
+        out = build_kit(args.lesson, seed, args.out)  # an empty seed or an unknown lesson: ValueError
     except (ValueError, OSError) as exc:
         print(f"volvis-edu gradescope: {clean_line(exc)}", file=sys.stderr)
         return 2
-    out = build_kit(args.lesson, seed, args.out)
     print(
         f"wrote {clean_line(out)}: upload it as the autograder of lesson {str(args.lesson).zfill(2)} "
         "(Gradescope: Configure Autograder, Zip file upload)",

@@ -177,7 +177,8 @@ def split_python(source: str) -> list[tuple[int, str]]:
     """
     lines = source.splitlines(keepends=True)
     if any(line.startswith("# %%") for line in lines):
-        chunks, current = [], []
+        chunks: list[list[str]] = []
+        current: list[str] = []
         for line in lines:
             if line.startswith("# %%") and current:
                 chunks.append(current)
@@ -296,7 +297,8 @@ def _choose(student: str, files: list[Path], lesson: str | None) -> Submission:
 def source_files(folder) -> tuple[list[Path], list[str]]:
     """Notebooks and ``.py`` files anywhere in a student's folder, and the names of the rest."""
     folder = Path(folder)
-    found, others = [], []
+    found: list[Path] = []
+    others: list[Path] = []
     for root, dirs, files in os.walk(folder):  # os.walk does not enter linked folders
         dirs[:] = sorted(d for d in dirs if d not in IGNORED_NAMES and not d.startswith("."))
         for name in sorted(files):
