@@ -4,11 +4,13 @@ import numpy as np
 import pytest
 
 import datasets_gen
-from volvis_edu import TransferFunction
+from volvis_edu import Lighting, TransferFunction
 from volvis_edu.rendering import _raycast_kernels as K
+from volvis_edu.rendering import _transfer_kernels as TK
 from volvis_edu.rendering.compositing import correct_opacity
 from volvis_edu.rendering.raycast import prepare, shading_parameters, visible_blocks
 from volvis_edu.rendering.shading import blinn_phong
+from volvis_edu.rendering.transfer import interpolate_table
 
 
 def test_block_ranges_match_numpy_over_each_blocks_samples():
@@ -35,17 +37,31 @@ def test_a_block_is_visible_exactly_when_its_range_meets_nonzero_opacity():
     assert visible.tolist() == [[[False, True, False, True, True]]]
 
 
-def test_table_position_is_the_lookup_of_the_transfer_function():
+def test_table_position_finds_the_entry_and_fraction_and_clamps_at_the_ends():
+    # entries at lo + e / scale = 10, 10.5, 11, 11.5, 12
+    lo, scale, n = 10.0, 2.0, 5
+    cases = {10.0: (0, 0.0), 10.75: (1, 0.5), 11.6: (3, 0.2), 12.0: (3, 1.0), 3.0: (0, 0.0), 99.0: (3, 1.0)}
+    for value, (index, frac) in cases.items():
+        got = TK.table_position(value, lo, scale, n)
+        assert got[0] == index and got[1] == pytest.approx(frac, abs=1e-12), value
+    assert TK.table_position(np.inf, lo, scale, n) == (3, 1.0)
+    assert TK.table_position(-np.inf, lo, scale, n) == (0, 0.0)
+
+
+def test_the_table_lookup_blends_two_entries_and_keeps_nan_and_shape():
+    table = np.array([[0.0, 1.0], [10.0, 3.0], [30.0, 2.0]])
+    values = np.array([[0.5, 1.25], [-7.0, np.nan]])
+    out = interpolate_table(table, values, lo=0.0, scale=1.0)
+    assert out.shape == (2, 2, 2)
+    assert out[0, 0].tolist() == [5.0, 2.0] and out[0, 1].tolist() == [15.0, 2.75]
+    assert out[1, 0].tolist() == [0.0, 1.0] and np.isnan(out[1, 1]).all()
+    assert interpolate_table(table[:, 0], [2.0], 0.0, 1.0).tolist() == [30.0]
+    with pytest.raises(ValueError, match=r"^table must have shape .* got \(1, 2\)"):
+        interpolate_table(table[:1], [0.5], 0.0, 1.0)
+    # the renderers' kernels and TransferFunction.lookup read the same table the same way
     tf = TransferFunction([(-1, 0.0), (0.3, 0.9), (2, 0.1)], [(-1, 0, 0, 1), (2, 1, 0.5, 0)], table_size=64)
-    table = tf.table()
-    lo, hi = tf.range
-    scale = (len(table) - 1) / (hi - lo)
-    values = np.linspace(-3, 4, 97)
-    ours = []
-    for value in values:
-        index, frac = K.table_position(value, lo, scale, len(table))
-        ours.append(table[index] * (1 - frac) + table[index + 1] * frac)
-    assert np.allclose(ours, tf.lookup(values), atol=1e-12)
+    assert K.table_position is TK.table_position
+    assert np.array_equal(tf.lookup([0.3, 5.0]), interpolate_table(tf.table(), [0.3, 5.0], -1.0, 63 / 3))
 
 
 def test_kernel_shading_matches_the_numpy_blinn_phong():
@@ -145,7 +161,9 @@ def test_gradient_and_shading_blends_are_trilinear():
     rng = np.random.default_rng(6)
     grad = rng.normal(size=(3, 3, 3, 3)).astype(np.float32)
     light, view = np.array([0.6, 0.0, 0.8]), np.array([0.0, 0.6, 0.8])
-    shading = shading_parameters(light, view, 0.2, 0.6, 0.5, 12.0)
+    shading = shading_parameters(
+        light, view, Lighting(ambient=0.2, diffuse=0.6, specular=0.5, shininess=12.0)
+    )
     for _ in range(50):
         i, j, k = rng.integers(0, 2, 3)
         u, v, w = rng.random(3)

@@ -8,7 +8,7 @@ import pytest
 from scipy import ndimage
 
 import datasets_gen
-from volvis_edu import Camera, TransferFunction, Volume, render
+from volvis_edu import Camera, Lighting, TransferFunction, Volume, render
 from volvis_edu.rendering.compositing import correct_opacity, front_to_back
 from volvis_edu.rendering.raycast import homogeneous_blocks, prepare, ray_samples, refine
 
@@ -51,8 +51,9 @@ def test_numba_and_numpy_renderers_agree(phantom, phantom_tf, camera, mode):
 def test_engines_agree_with_every_option(phantom):
     tf = TransferFunction([(0, 0.0), (60, 0.3), (255, 0.9)], [(0, 0, 0, 1), (255, 1, 1, 0)],
                           gradient_opacity=[(0, 0.0), (400, 1.0)])  # fmt: skip
-    kw = dict(mode="shaded", size=(13, 17), step=0.4, light=(1, -2, 0.5), supersample=2, early_stop=0.9,
-              unit_distance=0.05, ambient=0.1, diffuse=0.5, specular=0.6, shininess=7.5, premultiplied=False)  # fmt: skip
+    lighting = Lighting(direction=(1, -2, 0.5), ambient=0.1, diffuse=0.5, specular=0.6, shininess=7.5)
+    kw = dict(mode="shaded", size=(13, 17), step=0.4, lighting=lighting, supersample=2, early_stop=0.9,
+              unit_distance=0.05, premultiplied=False)  # fmt: skip
     fast = render(phantom, tf, Camera.fit(phantom, azimuth=-70, projection="perspective"), **kw)
     slow = render(
         phantom, tf, Camera.fit(phantom, azimuth=-70, projection="perspective"), engine="numpy", **kw
@@ -163,7 +164,9 @@ def test_shading_a_thin_curved_shell_shows_no_voxel_rings(engine):
     data = (1000.0 * np.exp(-(((r - 18.0) / 1.5) ** 2))).astype(np.float32)
     tf = TransferFunction([(0, 0.0), (300, 0.0), (600, 0.6), (1000, 0.9)])
     cam = Camera.fit(Volume(data), azimuth=20, elevation=15)
-    image = render(data, tf, cam, mode="shaded", size=96, step=0.2, specular=0.0, engine=engine)
+    image = render(
+        data, tf, cam, mode="shaded", size=96, step=0.2, lighting=Lighting(specular=0.0), engine=engine
+    )
     grey = image[..., :3].mean(axis=-1)
     inside = ndimage.binary_erosion(image[..., 3] > 0.5, iterations=5)  # off the silhouette
     assert inside.sum() > 900
@@ -374,9 +377,9 @@ def test_ray_samples_cover_the_path(phantom):
         ({"block": 6}, ValueError, "block"),
         ({"supersample": 0}, ValueError, "supersample"),
         ({"engine": "gpu"}, ValueError, "engine"),
-        ({"light": (0, 0, 0)}, ValueError, "light"),
+        ({"lighting": {"ambient": 0.1}, "mode": "shaded"}, TypeError, "lighting must be a volvis_edu"),
+        ({"lighting": Lighting(), "mode": "mip"}, ValueError, "lighting applies to mode 'shaded' only"),
         ({"unit_distance": -1}, ValueError, "unit_distance"),
-        ({"ambient": -0.1}, ValueError, "ambient"),
         ({"skip_empty": "yes"}, TypeError, "skip_empty"),
         ({"jitter": 1}, TypeError, "jitter"),
         ({"adaptive": -0.1}, ValueError, "adaptive"),
@@ -395,3 +398,38 @@ def test_bad_input_names_the_argument(kwargs, error, words):
     with pytest.raises(error) as info:
         render(volume, tf, **args)
     assert words in str(info.value)
+
+
+def test_lighting_is_one_checked_value_that_shaded_rendering_uses(phantom, phantom_tf):
+    from dataclasses import FrozenInstanceError
+
+    side = Lighting(direction=(0, 0, 5.0))
+    assert side.direction == (0.0, 0.0, 1.0) and side.shininess == 16.0
+    with pytest.raises(FrozenInstanceError):
+        side.ambient = 0.5  # type: ignore[misc]
+    for name in ("ambient", "diffuse", "specular"):
+        with pytest.raises(ValueError, match=rf"^{name} must be <= 1, got 2"):
+            Lighting(**{name: 2})
+    with pytest.raises(ValueError, match=r"^shininess must be >= 0, got -1"):
+        Lighting(shininess=-1)
+    with pytest.raises(ValueError, match=r"^direction must be a non-zero"):
+        Lighting(direction=(0, 0, 0))
+    # all ambient, nothing else: every sample keeps its classified colour, the unshaded image
+    cam = CAMERAS["oblique, perspective"](phantom)
+    kw = dict(size=(20, 16), step=0.7)
+    flat = render(
+        phantom,
+        phantom_tf,
+        cam,
+        mode="shaded",
+        lighting=Lighting(ambient=1.0, diffuse=0.0, specular=0.0),
+        **kw,
+    )
+    assert flat.shape == (16, 20, 4) and np.allclose(flat, render(phantom, phantom_tf, cam, **kw), atol=1e-12)
+    # the light's direction matters: a light from behind darkens what the headlight shows
+    head_on = render(phantom, phantom_tf, cam, mode="shaded", **kw)
+    behind = render(
+        phantom, phantom_tf, cam, mode="shaded", lighting=Lighting(direction=tuple(cam.basis()[0])), **kw
+    )
+    assert behind[..., :3].sum() < 0.8 * head_on[..., :3].sum()
+    assert np.array_equal(behind[..., 3], head_on[..., 3])  # lighting changes colour, not opacity

@@ -3,7 +3,7 @@
 import numpy as np
 import pytest
 
-from volvis_edu import TransferFunction
+from volvis_edu import Lighting, TransferFunction
 from volvis_edu.viz import to_pyvista, transfer_function_to_vtk
 
 
@@ -96,7 +96,8 @@ def test_vtk_functions_evaluate_like_ours():
 
 def test_pyvista_property_carries_everything_the_renderer_uses():
     tf = TransferFunction([(0, 0.0), (1, 1.0)], gradient_opacity=[(0, 0.0), (2, 1.0)])
-    prop = to_pyvista(tf, unit_distance=0.25, shade=True, ambient=0.1, diffuse=0.6, specular=0.2, shininess=8)
+    lit = Lighting(ambient=0.1, diffuse=0.6, specular=0.2, shininess=8)
+    prop = to_pyvista(tf, unit_distance=0.25, shade=True, lighting=lit)
     assert prop.GetScalarOpacityUnitDistance() == pytest.approx(0.25)
     assert prop.GetShade() == 1 and prop.GetInterpolationType() == 1  # linear
     assert (
@@ -109,6 +110,11 @@ def test_pyvista_property_carries_everything_the_renderer_uses():
     assert prop.GetScalarOpacity().GetValue(0.5) == pytest.approx(0.5)
     with pytest.raises(ValueError, match="unit_distance"):
         to_pyvista(tf, unit_distance=0)
+    # the light's direction belongs to the scene (a pyvista.Light), not to the volume's property
+    with pytest.raises(ValueError, match=r"^lighting: a volume property has no light direction"):
+        to_pyvista(tf, shade=True, lighting=Lighting(direction=(1, 0, 0)))
+    with pytest.raises(TypeError, match=r"^lighting must be a volvis_edu.Lighting, got dict"):
+        to_pyvista(tf, shade=True, lighting={"ambient": 0.1})
 
 
 def test_importing_the_renderer_does_not_import_vtk():

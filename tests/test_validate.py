@@ -12,6 +12,7 @@ import pytest
 import datasets_gen
 from volvis_edu import (
     Camera,
+    Lighting,
     Mesh,
     TransferFunction,
     Volume,
@@ -164,7 +165,7 @@ def test_camera_far_away_is_not_called_parallel():
 def test_lighting_coefficients_share_one_rule(name):
     data = np.random.default_rng(0).random((6, 6, 6))
     for call in (
-        lambda kw: render(data, RAMP_TF, mode="shaded", size=(4, 4), **kw),
+        lambda kw: render(data, RAMP_TF, mode="shaded", size=(4, 4), lighting=Lighting(**kw)),
         lambda kw: blinn_phong([1, 1, 1], [0, 0, 1], [0, 0, 1], [0, 0, 1], **kw),
         lambda kw: dividing_cubes(_ball(6), 0.0, image_size=4, **kw),
     ):

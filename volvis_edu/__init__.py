@@ -24,6 +24,7 @@ _LAZY = {
     "signed_distance": "volvis_edu.distance",
     "TransferFunction": "volvis_edu.rendering",
     "Camera": "volvis_edu.rendering",
+    "Lighting": "volvis_edu.rendering",
     "render": "volvis_edu.rendering",
     "render_slices": "volvis_edu.rendering.object_order",
     "splat": "volvis_edu.rendering.object_order",

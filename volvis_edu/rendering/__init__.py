@@ -3,6 +3,7 @@
 - :class:`TransferFunction` — piecewise-linear value -> colour and opacity (+ gradient opacity),
   as lookup tables; converts to VTK/pyvista.
 - :class:`Camera` — orthographic or perspective, VTK's parameters; one ray per pixel.
+- :class:`Lighting` — the light and Blinn-Phong coefficients of ``render(mode="shaded")``.
 - :func:`render` — ray casting (composite, shaded, MIP) into an (h, w, 4) RGBA array.
 
 The pieces live in modules named for what they are: ``transfer``, ``compositing`` (one ray,
@@ -13,6 +14,7 @@ vectorised NumPy peer).
 
 from .camera import Camera
 from .raycast import render
+from .shading import Lighting
 from .transfer import TransferFunction
 
-__all__ = ["Camera", "TransferFunction", "render"]
+__all__ = ["Camera", "Lighting", "TransferFunction", "render"]

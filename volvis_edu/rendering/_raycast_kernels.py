@@ -10,8 +10,8 @@ at its middle (``slabs``, ``sample_t``). Rays are handed to threads in square ti
 
 Per sample the pipeline of the lecture: 1. interpolation (trilinear, of the float32 samples in
 float32), 2. gradient (central differences once per volume, interpolated like the value),
-3. classification (lookup table), 4. shading (Blinn-Phong of the interpolated gradient's
-direction, ``shading_at``), 5. compositing (front to back, with early ray termination). Empty space
+3. classification (lookup table: ``table_position`` of ``_transfer_kernels``, the one lookup),
+4. shading (Blinn-Phong of the interpolated gradient's direction, ``shading_at``), 5. compositing (front to back, with early ray termination). Empty space
 is leapt over: every block of cells knows how far (in blocks) the nearest block with a visible
 value is (``leap_distance_kernel``), and a ray in an empty block jumps across all of that.
 
@@ -25,15 +25,7 @@ import numpy as np
 from numba import njit, prange
 
 from .._fields_kernels import FMA, cell_and_weight, project_point, trilinear_at
-
-
-@njit(cache=True, fastmath=FMA)
-def table_position(value, lo, scale, n):
-    """Entry ``index`` and fraction ``frac`` of ``value`` in a lookup table of ``n`` entries from ``lo``."""
-    p = min(max((value - lo) * scale, 0.0), n - 1.0)  # beyond the ends: the end entries
-    # max(.., 0) changes nothing (p >= 0) but tells the compiler: no wrap-around test on reads
-    index = max(min(int(p), n - 2), 0)
-    return index, p - index
+from ._transfer_kernels import table_position
 
 
 @njit(cache=True, fastmath=FMA)
@@ -262,22 +254,13 @@ def first_sample_after(t, t_near, step, offset=0.5):
 
 
 @njit(cache=True, fastmath=FMA)
-def index_ray(
-    r, width, height, perspective, position, forward, right, up, scale, lower, upper, origin, spacing
-):
-    """Pixel r's ray (row-major), clipped to the box, in index coordinates; also its world direction."""
-    return pixel_index_ray(
-        r % width, r // width, width, height, perspective, position, forward, right, up, scale, lower, upper,
-        origin, spacing,
-    )  # fmt: skip
-
-
-@njit(cache=True, fastmath=FMA)
 def pixel_index_ray(
     col, row, width, height, perspective, position, forward, right, up, scale, lower, upper, origin, spacing
 ):
-    """``index_ray`` of pixel (col, row); either may lie outside the image (adaptive refinement
-    casts a margin of rays beyond its edge)."""
+    """Pixel (col, row)'s ray, clipped to the box, in index coordinates; also its world direction.
+
+    Either may lie outside the image (adaptive refinement casts a margin of rays beyond its edge).
+    """
     ox, oy, oz, dx, dy, dz = pixel_ray(
         col, row, width, height, perspective, position, forward, right, up, scale
     )
@@ -285,6 +268,56 @@ def pixel_index_ray(
     io = ((ox - origin[0]) / spacing[0], (oy - origin[1]) / spacing[1], (oz - origin[2]) / spacing[2])
     idir = (dx / spacing[0], dy / spacing[1], dz / spacing[2])
     return io, idir, (dx, dy, dz), t_near, t_far
+
+
+@njit(cache=True, fastmath=FMA)
+def ray_at(view, grid, col, row):
+    """``pixel_index_ray`` of pixel (col, row) for the kernels' ``view`` and ``grid`` tuples."""
+    width, height, perspective, position, forward, right, up, scale = view
+    lower, upper, origin, spacing = grid
+    return pixel_index_ray(
+        col,
+        row,
+        width,
+        height,
+        perspective,
+        position,
+        forward,
+        right,
+        up,
+        scale,
+        lower,
+        upper,
+        origin,
+        spacing,
+    )
+
+
+@njit(cache=True)
+def tiling(width, height, tile):
+    """``(tiles_x, n_tiles, stride)``: the image cut into ``tile`` x ``tile`` squares, and the
+    step (``tile_stride``) by which the tasks visit them."""
+    tiles_x = (width + tile - 1) // tile
+    n_tiles = tiles_x * ((height + tile - 1) // tile)
+    return tiles_x, n_tiles, tile_stride(n_tiles)
+
+
+@njit(cache=True)
+def tile_corner(task, tiling_, tile):
+    """(row0, col0) of the first pixel of task ``task``'s tile.
+
+    Tasks visit the tiles in a scattered order: a thread handed a contiguous range of tasks
+    gets tiles from all over the image, not one half of it that may be emptier.
+    """
+    tiles_x, n_tiles, stride = tiling_
+    tile_index = (task * stride) % n_tiles
+    return (tile_index // tiles_x) * tile, (tile_index % tiles_x) * tile
+
+
+@njit(cache=True)
+def ray_offset(offsets, r):
+    """How far into its slabs ray r samples: ``offsets[r]``, or the middle if there are none."""
+    return offsets[r] if offsets.shape[0] > 0 else 0.5
 
 
 @njit(cache=True, fastmath=FMA)
@@ -712,41 +745,23 @@ def composite_kernel(
     those paths (as for ``gradient`` and ``shade_gradient``): plain rendering does not pay their
     compilation.
     """
-    width, height, perspective, position, forward, right, up, scale = view
-    lower, upper, origin, spacing = grid
     if pixels is not None:
         for p in prange(pixels.shape[0]):
-            ray = pixel_index_ray(
-                pixels[p, 0], pixels[p, 1], width, height, perspective, position, forward, right, up, scale,
-                lower, upper, origin, spacing,
-            )  # fmt: skip
-            offset = offsets[p] if offsets.shape[0] > 0 else 0.5
             out[p, 0], out[p, 1], out[p, 2], out[p, 3], counts[p] = composite_pixel(
-                data, gradient, shade_gradient, ray, step, classification, shading, skipping, early_stop, offset,
-                widths,
+                data, gradient, shade_gradient, ray_at(view, grid, pixels[p, 0], pixels[p, 1]), step,
+                classification, shading, skipping, early_stop, ray_offset(offsets, p), widths,
             )  # fmt: skip
         return
-    tiles_x = (width + tile - 1) // tile
-    tiles_y = (height + tile - 1) // tile
-    n_tiles = tiles_x * tiles_y
-    stride = tile_stride(n_tiles)
-    for task in prange(n_tiles):
-        # Tasks visit the tiles in a scattered order: a thread handed a contiguous range of
-        # tasks gets tiles from all over the image, not one half of it that may be emptier.
-        tile_index = (task * stride) % n_tiles
-        row0 = (tile_index // tiles_x) * tile
-        col0 = (tile_index % tiles_x) * tile
+    width, height = view[0], view[1]
+    tiles = tiling(width, height, tile)
+    for task in prange(tiles[1]):
+        row0, col0 = tile_corner(task, tiles, tile)
         for row in range(row0, min(row0 + tile, height)):
             for col in range(col0, min(col0 + tile, width)):
                 r = row * width + col
-                ray = index_ray(
-                    r, width, height, perspective, position, forward, right, up, scale, lower, upper, origin,
-                    spacing,
-                )  # fmt: skip
-                offset = offsets[r] if offsets.shape[0] > 0 else 0.5
                 out[r, 0], out[r, 1], out[r, 2], out[r, 3], counts[r] = composite_pixel(
-                    data, gradient, shade_gradient, ray, step, classification, shading, skipping, early_stop, offset,
-                    widths,
+                    data, gradient, shade_gradient, ray_at(view, grid, col, row), step, classification, shading,
+                    skipping, early_stop, ray_offset(offsets, r), widths,
                 )  # fmt: skip
 
 
@@ -780,45 +795,34 @@ def mip_ray(data, ray, step, block_max, shift, skip_empty, offset=0.5):
     return best, evaluated
 
 
+@njit(cache=True, fastmath=FMA)
+def mip_pixel(data, ray, step, block_max, shift, skip_empty, offset):
+    """One pixel of ``mip_kernel``: -inf where the ray misses the box, else its maximum."""
+    if ray[4] < ray[3]:
+        return -math.inf, 0
+    return mip_ray(data, ray, step, block_max, shift, skip_empty, offset)
+
+
 @njit(cache=True, parallel=True, fastmath=FMA)
 def mip_kernel(data, view, grid, step, block_max, shift, skip_empty, tile, out, counts, offsets, pixels):
     """Maximum intensity projection: ``out[r]`` is the largest sample along pixel r's ray (-inf on a miss).
 
     Same ``view``, ``grid``, tiles, ``offsets`` and ``pixels`` as :func:`composite_kernel`.
     """
-    width, height, perspective, position, forward, right, up, scale = view
-    lower, upper, origin, spacing = grid
     if pixels is not None:
         for p in prange(pixels.shape[0]):
-            ray = pixel_index_ray(
-                pixels[p, 0], pixels[p, 1], width, height, perspective, position, forward, right, up, scale,
-                lower, upper, origin, spacing,
+            out[p], counts[p] = mip_pixel(
+                data, ray_at(view, grid, pixels[p, 0], pixels[p, 1]), step, block_max, shift, skip_empty,
+                ray_offset(offsets, p),
             )  # fmt: skip
-            if ray[4] < ray[3]:
-                out[p], counts[p] = -math.inf, 0
-                continue
-            offset = offsets[p] if offsets.shape[0] > 0 else 0.5
-            out[p], counts[p] = mip_ray(data, ray, step, block_max, shift, skip_empty, offset)
         return
-    tiles_x = (width + tile - 1) // tile
-    tiles_y = (height + tile - 1) // tile
-    n_tiles = tiles_x * tiles_y
-    stride = tile_stride(n_tiles)
-    for task in prange(n_tiles):
-        # Tasks visit the tiles in a scattered order: a thread handed a contiguous range of
-        # tasks gets tiles from all over the image, not one half of it that may be emptier.
-        tile_index = (task * stride) % n_tiles
-        row0 = (tile_index // tiles_x) * tile
-        col0 = (tile_index % tiles_x) * tile
+    width, height = view[0], view[1]
+    tiles = tiling(width, height, tile)
+    for task in prange(tiles[1]):
+        row0, col0 = tile_corner(task, tiles, tile)
         for row in range(row0, min(row0 + tile, height)):
             for col in range(col0, min(col0 + tile, width)):
                 r = row * width + col
-                ray = index_ray(
-                    r, width, height, perspective, position, forward, right, up, scale, lower, upper, origin,
-                    spacing,
+                out[r], counts[r] = mip_pixel(
+                    data, ray_at(view, grid, col, row), step, block_max, shift, skip_empty, ray_offset(offsets, r),
                 )  # fmt: skip
-                if ray[4] < ray[3]:
-                    out[r], counts[r] = -math.inf, 0
-                    continue
-                offset = offsets[r] if offsets.shape[0] > 0 else 0.5
-                out[r], counts[r] = mip_ray(data, ray, step, block_max, shift, skip_empty, offset)

@@ -14,6 +14,7 @@ from __future__ import annotations
 import numpy as np
 
 from .shading import blinn_phong
+from .transfer import interpolate_table
 
 __all__ = ["index_rays", "march_composite", "march_mip", "trilinear_numpy"]
 
@@ -65,17 +66,6 @@ def trilinear_numpy(data, cell, weights):
     return c0 * (1.0 - w) + c1 * w
 
 
-def _table_lookup(table, value, lo, scale):
-    """Linear interpolation in a lookup table (the kernel's ``table_position`` then a blend)."""
-    n = len(table)
-    position = np.clip((value - lo) * scale, 0.0, n - 1.0)
-    index = np.minimum(position.astype(np.intp), n - 2)
-    frac = position - index
-    if table.ndim == 2:
-        frac = frac[:, None]
-    return table[index] * (1.0 - frac) + table[index + 1] * frac
-
-
 def _slabs(t_near, t_far, step):
     """Per ray: full slabs, the thickness of the last thinner one, and the number of samples."""
     length = np.maximum(t_far - t_near, 0.0)
@@ -119,8 +109,9 @@ def march_composite(
 
     ``grad`` (for gradient opacity) and ``shade_gradient`` (the gradient, for shading) may be None.
     Shading lights each sample by Blinn-Phong of the interpolated gradient, as the kernel does;
-    ``shading = (light, view, ambient, diffuse, specular, shininess)`` (see ``blinn_phong``). Returns ``(rgba, counts)``:
-    premultiplied (n, 4) colours and opacities, and the number of samples each ray interpolated.
+    ``shading = (light, view, lighting)``: unit vectors toward the light and the eye, and a
+    ``Lighting``. Returns ``(rgba, counts)``: premultiplied (n, 4) colours and opacities, and the
+    number of samples each ray interpolated.
     ``offsets`` (n,) places each ray's samples in their slabs (``_sample_t``); None: the middle.
     ``widths`` (per block of ``2 ** shift`` cells, world units): the adaptive step size of the
     kernel's ``composite_ray_adaptive``.
@@ -174,19 +165,19 @@ def _classify(data, grad, shade_gradient, cell, weights, tables):
         shading,
     ) = tables
     value = trilinear_numpy(data, cell, weights).astype(np.float64)
-    alpha = _table_lookup(alpha_table, value, table_lo, table_scale)
-    color = _table_lookup(color_table, value, table_lo, table_scale)
+    alpha = interpolate_table(alpha_table, value, table_lo, table_scale)
+    color = interpolate_table(color_table, value, table_lo, table_scale)
     if grad is not None:
         g = np.stack([trilinear_numpy(grad[..., c], cell, weights) for c in range(3)], axis=-1)
-        factor = _table_lookup(
+        factor = interpolate_table(
             gradient_table, np.linalg.norm(g.astype(np.float64), axis=1), gradient_lo, gradient_scale
         )
         alpha = alpha * factor
     if shade_gradient is not None:
         g = np.stack([trilinear_numpy(shade_gradient[..., c], cell, weights) for c in range(3)], axis=-1)
-        light, view, ambient, diffuse, specular, shininess = shading
-        color = blinn_phong(color, g.astype(np.float64), light, view, ambient=ambient, diffuse=diffuse,
-                            specular=specular, shininess=shininess)  # fmt: skip
+        light, view, k = shading  # directions toward the light and the eye, and a Lighting
+        color = blinn_phong(color, g.astype(np.float64), light, view, ambient=k.ambient, diffuse=k.diffuse,
+                            specular=k.specular, shininess=k.shininess)  # fmt: skip
     return alpha, color
 
 

@@ -48,7 +48,7 @@ from ..fields import Volume, as_volume, gradient
 from . import _object_order_kernels as _k
 from .camera import Camera, image_size
 from .compositing import correct_opacity, unpremultiply
-from .raycast import RenderVolume
+from .raycast import RenderVolume, classify_maxima
 from .transfer import TransferFunction
 
 __all__ = [
@@ -432,13 +432,17 @@ def render_slices(
 
     Examples
     --------
+    A ball drawn by its texture slices is the ray caster's ball (:func:`volvis_edu.render`) up to
+    the slices' bilinear filtering:
+
     >>> import numpy as np
+    >>> from volvis_edu import render
     >>> x, y, z = np.meshgrid(*[np.linspace(-1, 1, 16)] * 3, indexing="ij")
     >>> ball = Volume((x**2 + y**2 + z**2 < 0.5).astype(np.float32), origin=-1, spacing=2 / 15)
     >>> tf = TransferFunction([(0, 0.0), (1, 0.5)], (1.0, 0.8, 0.2))
-    >>> image = render_slices(ball, tf, size=(8, 6))
-    >>> image.shape, bool(image[3, 4, 3] > 0.9), float(image[0, 0, 3])
-    ((6, 8, 4), True, 0.0)
+    >>> slices, rays = render_slices(ball, tf, size=(8, 6)), render(ball, tf, size=(8, 6))
+    >>> slices.shape, bool(slices[3, 4, 3] > 0.9), bool(np.abs(slices - rays).max() < 0.1)
+    ((6, 8, 4), True, True)
     """
     mode = as_choice(mode, MODES, "mode")
     compositing = as_choice(compositing, COMPOSITING, "compositing")
@@ -465,10 +469,7 @@ def render_slices(
         best = np.empty((height, width))
         with numba.parallel_chunksize(ROWS_PER_CHUNK):
             _k.mip_slices_kernel(cv.stack(axis), *geometry, best)
-        hit = np.isfinite(best)
-        out[hit] = tf.lookup(best[hit])
-        out[..., :3] *= out[..., 3:]
-        return _finish(out, premultiplied)
+        return _finish(classify_maxima(tf, best), premultiplied)
 
     # The slices in drawing order: back to front, or front to back.
     far_first = geometry[3][0] < 0  # rays run toward lower slice indices: slice 0 is the farthest
@@ -582,12 +583,14 @@ def splat(
 
     Examples
     --------
+    Classified once (:func:`classify`), a ball splatted from two sides: the same opaque disc.
+
     >>> import numpy as np
     >>> x, y, z = np.meshgrid(*[np.linspace(-1, 1, 16)] * 3, indexing="ij")
-    >>> ball = Volume((x**2 + y**2 + z**2 < 0.5).astype(np.float32), origin=-1, spacing=2 / 15)
     >>> tf = TransferFunction([(0, 0.0), (1, 0.5)], (1.0, 0.8, 0.2))
-    >>> image = splat(ball, tf, size=(8, 6))
-    >>> image.shape, bool(image[3, 4, 3] > 0.9), float(image[0, 0, 3])
+    >>> ball = classify(Volume((x**2 + y**2 + z**2 < 0.5).astype(np.float32), origin=-1, spacing=2 / 15), tf)
+    >>> front, side = (splat(ball, tf, Camera.fit(ball, azimuth=a), size=(8, 6)) for a in (0, 90))
+    >>> front.shape, bool(front[3, 4, 3] > 0.9 and side[3, 4, 3] > 0.9), float(front[0, 0, 3])
     ((6, 8, 4), True, 0.0)
     """
     cv = _prepared(volume, tf)

@@ -20,7 +20,6 @@ from .._validate import (
     as_choice,
     as_finite_scalar,
     as_flag,
-    as_lighting,
     as_positive,
     as_positive_int,
     as_unit_vector,
@@ -33,11 +32,13 @@ from . import _raycast_kernels as _k
 from . import numpy_raycast
 from .camera import Camera, image_size
 from .compositing import correct_opacity, unpremultiply
+from .shading import Lighting
 from .transfer import TransferFunction
 
 __all__ = [
     "MAX_SAMPLES_PER_RAY",
     "RenderVolume",
+    "classify_maxima",
     "homogeneous_blocks",
     "prepare",
     "ray_samples",
@@ -68,7 +69,7 @@ class RenderVolume:
     the original array afterwards does not change the cached gradient.
     """
 
-    def __init__(self, volume):
+    def __init__(self, volume) -> None:
         vol = as_volume(volume, "volume", ndim=3)
         big = float(np.abs(vol.data).max()) if vol.data.dtype.kind == "f" else 0.0
         if big > float(np.finfo(np.float32).max):
@@ -81,7 +82,7 @@ class RenderVolume:
         self.origin = vol.origin.copy()
         self.spacing = vol.spacing.copy()
         self.shape = self.data.shape
-        self._gradient = None
+        self._gradient: np.ndarray | None = None
         self._blocks: dict[int, tuple[np.ndarray, np.ndarray]] = {}
         self._skipping: tuple[tuple, tuple] | None = None
 
@@ -315,17 +316,20 @@ def refine(cast, size, start: int, tolerance: float, rng=None):
 TILE = 16
 
 
-def shading_parameters(light, view, ambient, diffuse, specular, shininess) -> np.ndarray:
+def shading_parameters(light, view, lighting: Lighting) -> np.ndarray:
     """What the kernels shade a frame with: ``(light, halfway, ambient, diffuse, specular, shininess)``.
 
     ``light`` and ``view`` are unit vectors toward the light and the eye; the halfway vector is
-    their normalised sum (zero where they are opposite). Exact for parallel rays; for a
-    perspective camera the renderer passes the central viewing direction, as VTK does.
+    their normalised sum (zero where they are opposite); the coefficients are ``lighting``'s.
+    Exact for parallel rays; for a perspective camera the renderer passes the central viewing
+    direction, as VTK does.
     """
     halfway = np.asarray(light, dtype=float) + view
     norm = np.linalg.norm(halfway)
     halfway = halfway / norm if norm > 0 else np.zeros(3)
-    return np.concatenate([light, halfway, [ambient, diffuse, specular, shininess]]).astype(np.float64)
+    k = lighting
+    coefficients = [k.ambient, k.diffuse, k.specular, k.shininess]
+    return np.concatenate([light, halfway, coefficients]).astype(np.float64)
 
 
 def _visible_box(visible, block: int, shape) -> tuple[np.ndarray, np.ndarray]:
@@ -350,11 +354,7 @@ def render(
     early_stop: float = 0.99,
     skip_empty: bool = True,
     block: int = 4,
-    light=None,
-    ambient: float = 0.25,
-    diffuse: float = 0.75,
-    specular: float = 0.3,
-    shininess: float = 16.0,
+    lighting: Lighting | None = None,
     supersample: int = 1,
     adaptive: float | None = None,
     max_step: float | None = None,
@@ -363,8 +363,8 @@ def render(
     seed: int = 0,
     premultiplied: bool = True,
     engine: str = "numba",
-    return_counts: bool = False,
-):
+    return_counts: bool | str = False,
+) -> np.ndarray | tuple[np.ndarray, np.ndarray]:
     """Render a volume by ray casting into an RGBA image.
 
     Parameters
@@ -404,10 +404,10 @@ def render(
         far). The image is the same either way.
     block : int, optional
         Block size (cells per axis) for empty-space skipping, a power of two. Default 4.
-    light : sequence of 3 floats, optional
-        Direction from the scene toward the light (world). Default a headlight at the eye.
-    ambient, diffuse, specular, shininess : float, optional
-        Blinn-Phong coefficients for ``mode="shaded"``.
+    lighting : Lighting, optional
+        The light's direction and the Blinn-Phong coefficients of ``mode="shaded"`` (other
+        modes refuse it). Default ``Lighting()``: a headlight at the eye, ambient 0.25,
+        diffuse 0.75, specular 0.3, shininess 16.
     supersample : int, optional
         Rays per pixel along each image axis (s x s rays, averaged). Default 1.
     adaptive : float, optional
@@ -481,10 +481,11 @@ def render(
     seed = as_positive_int(seed, "seed", minimum=0)
     skip_empty = as_flag(skip_empty, "skip_empty")
     premultiplied = as_flag(premultiplied, "premultiplied")
+    counted: str | None  # which counts to return: "samples", "rays" or none
     if isinstance(return_counts, str):
-        return_counts = as_choice(return_counts, COUNTS, "return_counts")
+        counted = as_choice(return_counts, COUNTS, "return_counts")
     else:
-        return_counts = "samples" if as_flag(return_counts, "return_counts") else False
+        counted = "samples" if as_flag(return_counts, "return_counts") else None
     if adaptive is not None:
         adaptive = as_positive(adaptive, "adaptive", strict=False)
     if max_step is not None:
@@ -496,8 +497,12 @@ def render(
                 "max_step (adaptive step size) applies to mode 'composite' or 'shaded', not 'mip'"
             )
     step_tolerance = as_positive(step_tolerance, "step_tolerance", strict=False)
-    ka, kd, ks, shininess = as_lighting(ambient, diffuse, specular, shininess)
-    light_dir = np.zeros(3) if light is None else as_unit_vector(light, "light")
+    if lighting is None:
+        lighting = Lighting()
+    elif not isinstance(lighting, Lighting):
+        raise TypeError(f"lighting must be a volvis_edu.Lighting, got {type(lighting).__name__}")
+    elif mode != "shaded":
+        raise ValueError(f"lighting applies to mode 'shaded' only, got mode {mode!r}")
     check_memory(float(width) * height * supersample**2 * _BYTES_PER_RAY, "size", f"a {width} x {height} image "
                  f"with {supersample}^2 rays per pixel")  # fmt: skip
     _check_samples(rv, step_world)
@@ -529,11 +534,7 @@ def render(
             else:
                 rays = numpy_raycast.index_rays(camera, fine, rv, pixels)
                 best, counts = numpy_raycast.march_mip(rv.data, *rays[:2], *rays[3:], step_world, offsets)
-            hit = np.isfinite(best)
-            rgba = np.zeros((n, 4))
-            rgba[hit] = tf.lookup(best[hit], table)
-            rgba[:, :3] *= rgba[:, 3:]
-            return rgba, counts
+            return classify_maxima(tf, best), counts
     else:
         alpha_table = correct_opacity(table[:, 3], step_world, unit)
         gradient_info = tf.gradient_table()
@@ -545,12 +546,13 @@ def render(
         grad = rv.gradient() if gradient_info is not None else None
         shaded = mode == "shaded"
         shade_gradient = rv.gradient() if shaded else None
-        shades, lighting = np.zeros(10), None  # read only when shading
+        shades, frame_light = np.zeros(10), None  # read only when shading
         if shaded:
             # One light and view direction for the frame (as VTK's CPU ray caster): toward the eye.
             forward = camera.basis()[0]
-            lighting = (-forward if light is None else light_dir, -forward, ka, kd, ks, shininess)
-            shades = shading_parameters(*lighting)
+            light = -forward if lighting.direction is None else np.asarray(lighting.direction)
+            frame_light = (light, -forward, lighting)
+            shades = shading_parameters(*frame_light)
         rgba_table = np.column_stack([color_table, alpha_table])
         # each row: the entry, then the step to the next one (the kernel reads one row per sample)
         steps = np.vstack([np.diff(rgba_table, axis=0), np.zeros((1, 4))])
@@ -580,7 +582,7 @@ def render(
             return numpy_raycast.march_composite(
                 rv.data, grad, shade_gradient, *numpy_raycast.index_rays(camera, fine, rv, pixels), step_world,
                 color_table=color_table, alpha_table=alpha_table, table_lo=lo, table_scale=table_scale,
-                gradient_table=g_table, gradient_lo=g_lo, gradient_scale=g_scale, shading=lighting,
+                gradient_table=g_table, gradient_lo=g_lo, gradient_scale=g_scale, shading=frame_light,
                 early_stop=early_stop, offsets=offsets, widths=widths, shift=shift,
             )  # fmt: skip
 
@@ -599,9 +601,29 @@ def render(
         cast_mask = cast_mask.reshape(height, ss, width, ss).sum(axis=(1, 3))
     if not premultiplied:
         image = unpremultiply(image)
-    if not return_counts:
+    if counted is None:
         return image
-    return image, (counts if return_counts == "samples" else cast_mask.astype(np.int64))
+    return image, (counts if counted == "samples" else cast_mask.astype(np.int64))
+
+
+def classify_maxima(tf: TransferFunction, best) -> np.ndarray:
+    """MIP's pixels: each ray's largest value classified by ``tf`` (opacity uncorrected), premultiplied.
+
+    ``best`` holds the maxima, -inf for a ray that met no sample (left transparent black).
+    The ray caster and the texture-slicing renderer both finish MIP with it.
+
+    Examples
+    --------
+    >>> tf = TransferFunction([(0, 0.0), (10, 0.5)], (1.0, 0.5, 0.0))
+    >>> classify_maxima(tf, np.array([10.0, -np.inf])).tolist()
+    [[0.5, 0.25, 0.0, 0.5], [0.0, 0.0, 0.0, 0.0]]
+    """
+    best = np.asarray(best, dtype=np.float64)
+    rgba = np.zeros((*best.shape, 4))
+    hit = np.isfinite(best)
+    rgba[hit] = tf.lookup(best[hit])
+    rgba[..., :3] *= rgba[..., 3:]
+    return rgba
 
 
 def _check_samples(rv: RenderVolume, step_world: float) -> None:

@@ -15,11 +15,61 @@ without a highlight, so homogeneous regions keep their classified colour.
 
 from __future__ import annotations
 
+from dataclasses import dataclass
+
 import numpy as np
 
 from .._validate import as_lighting, as_points, as_unit_vector, vector_length
 
-__all__ = ["blinn_phong"]
+__all__ = ["Lighting", "blinn_phong"]
+
+
+@dataclass(frozen=True, kw_only=True)
+class Lighting:
+    """The light and the Blinn-Phong coefficients of shaded volume rendering, as one value.
+
+    :func:`~volvis_edu.render` takes it as ``lighting=`` (with ``mode="shaded"``), and
+    :func:`volvis_edu.viz.to_pyvista` puts the same coefficients on a VTK volume property, so
+    the two pictures can be compared. Keyword arguments only (five numbers in a row are easy to
+    misplace); frozen: change a copy with :func:`dataclasses.replace`.
+
+    Parameters
+    ----------
+    direction : sequence of 3 floats, optional
+        Direction from the scene toward the light, in world coordinates (any length > 0;
+        stored as a unit vector). Default None: a headlight, from the eye.
+    ambient, diffuse, specular : float, optional
+        The coefficients of the ambient, Lambert and highlight terms, each in [0, 1] (VTK's
+        range). Defaults 0.25, 0.75, 0.3.
+    shininess : float, optional
+        The highlight's exponent, >= 0 (VTK's specular power). Default 16.
+
+    Examples
+    --------
+    >>> from dataclasses import replace
+    >>> side = Lighting(direction=(2, 0, 0), specular=0.0)
+    >>> side.direction, side.ambient, replace(side, specular=0.5).specular
+    ((1.0, 0.0, 0.0), 0.25, 0.5)
+    >>> Lighting(diffuse=1.5)
+    Traceback (most recent call last):
+    ...
+    ValueError: diffuse must be <= 1, got 1.5
+    """
+
+    direction: tuple[float, float, float] | None = None
+    ambient: float = 0.25
+    diffuse: float = 0.75
+    specular: float = 0.3
+    shininess: float = 16.0
+
+    def __post_init__(self) -> None:
+        # Checked here, once: every renderer that takes a Lighting can trust its fields.
+        ka, kd, ks, shininess = as_lighting(self.ambient, self.diffuse, self.specular, self.shininess)
+        for name, value in (("ambient", ka), ("diffuse", kd), ("specular", ks), ("shininess", shininess)):
+            object.__setattr__(self, name, value)
+        if self.direction is not None:
+            d = as_unit_vector(self.direction, "direction")
+            object.__setattr__(self, "direction", (float(d[0]), float(d[1]), float(d[2])))
 
 
 def blinn_phong(colors, gradients, light, view, *, ambient=0.25, diffuse=0.75, specular=0.3, shininess=16.0):

@@ -18,8 +18,9 @@ from __future__ import annotations
 import numpy as np
 
 from .._validate import as_finite_scalar, as_positive, as_positive_int, check_memory
+from . import _transfer_kernels as _k
 
-__all__ = ["TransferFunction"]
+__all__ = ["TransferFunction", "interpolate_table"]
 
 
 def _control_points(points, name: str, width: int, *, unit_interval: bool) -> np.ndarray:
@@ -39,6 +40,45 @@ def _control_points(points, name: str, width: int, *, unit_interval: bool) -> np
     if unit_interval and ((arr[:, 1:] < 0).any() or (arr[:, 1:] > 1).any()):
         raise ValueError(f"{name}: opacities and colour components must lie in [0, 1]")
     return arr
+
+
+def interpolate_table(table, values, lo: float, scale: float) -> np.ndarray:
+    """Linear interpolation in a lookup table whose entry ``e`` holds the function at ``lo + e / scale``.
+
+    The one table lookup of the renderers: the compiled ``table_position`` of
+    :mod:`~volvis_edu.rendering._transfer_kernels` (which the ray caster's kernels call per
+    sample) run over every value. Values beyond the table's ends get the end entries, NaN gives NaN.
+
+    Parameters
+    ----------
+    table : array_like (n, c) or (n,)
+        The entries, n >= 2.
+    values : array_like
+        Where to read it, any shape.
+    lo, scale : float
+        The value of entry 0, and entries per unit of value.
+
+    Returns
+    -------
+    ndarray, shape ``values.shape + table.shape[1:]``, float64
+
+    Examples
+    --------
+    >>> interpolate_table([0.0, 10.0, 30.0], [0.5, 1.5, 7.0], lo=0.0, scale=1.0).tolist()
+    [5.0, 20.0, 30.0]
+    """
+    try:
+        entries = np.asarray(table, dtype=np.float64)
+        points = np.asarray(values, dtype=np.float64)
+    except (TypeError, ValueError) as exc:
+        raise TypeError("table and values must be arrays of numbers") from exc
+    if entries.ndim not in (1, 2) or len(entries) < 2:
+        raise ValueError(f"table must have shape (n,) or (n, c) with n >= 2 entries, got {entries.shape}")
+    rows = np.ascontiguousarray(entries.reshape(len(entries), -1))
+    flat = np.ascontiguousarray(points.ravel())
+    out = np.empty((flat.size, rows.shape[1]))
+    _k.lookup_kernel(rows, flat, float(lo), float(scale), out)
+    return out.reshape(points.shape + entries.shape[1:])
 
 
 def _piecewise_linear(points: np.ndarray, x) -> np.ndarray:
@@ -162,22 +202,32 @@ class TransferFunction:
     def lookup(self, values, table: np.ndarray | None = None) -> np.ndarray:
         """Classify ``values`` through a lookup table, interpolating linearly between its entries.
 
-        This is what the ray casters do at every sample; ``table`` defaults to :meth:`table`
-        (the renderers pass it with the opacity already corrected for their step size).
-        Values outside :attr:`range` get the end entries; NaN gives NaN.
+        This is what the ray casters do at every sample (:func:`interpolate_table`, the kernels'
+        ``table_position``).
+
+        Parameters
+        ----------
+        values : array_like
+            Scalar values, any shape.
+        table : array_like (n, c) or (n,), optional
+            Entries spaced evenly over :attr:`range`, n >= 2. Default :meth:`table`; the
+            renderers pass it with the opacity already corrected for their step size.
+
+        Returns
+        -------
+        ndarray, shape ``values.shape + table.shape[1:]``, float64
+            Values outside :attr:`range` get the end entries; NaN gives NaN.
+
+        Examples
+        --------
+        >>> tf = TransferFunction([(0, 0.0), (10, 1.0)])
+        >>> tf.lookup([2.5, -4.0, 99.0])[:, 3].round(6).tolist()
+        [0.25, 0.0, 1.0]
         """
-        table = self.table() if table is None else np.asarray(table, dtype=np.float64)
+        table = self.table() if table is None else table
         lo, hi = self.range
-        values = np.asarray(values, dtype=np.float64)
-        with np.errstate(over="ignore", invalid="ignore"):  # +-inf positions are clipped to the ends
-            position = (values - lo) * ((len(table) - 1) / (hi - lo))
-        nan = np.isnan(position)
-        position = np.clip(np.where(nan, 0.0, position), 0.0, len(table) - 1)
-        index = np.minimum(position.astype(np.intp), len(table) - 2)
-        frac = (position - index)[..., None]
-        out = table[index] * (1.0 - frac) + table[index + 1] * frac
-        out[nan] = np.nan  # no value, no colour (an index from NaN was -2**63)
-        return out
+        n = np.shape(table)[0] if np.ndim(table) > 0 else 0  # fewer than 2: interpolate_table says so
+        return interpolate_table(table, values, lo, (max(n, 2) - 1) / (hi - lo))
 
     # -- presets -----------------------------------------------------------------------------
 
@@ -317,8 +367,9 @@ class TransferFunction:
     def __eq__(self, other) -> bool:
         if not isinstance(other, TransferFunction):
             return NotImplemented
-        same_grad = (self.gradient_points is None) == (other.gradient_points is None) and (
-            self.gradient_points is None or np.array_equal(self.gradient_points, other.gradient_points)
+        mine, theirs = self.gradient_points, other.gradient_points
+        same_grad = (mine is None and theirs is None) or (
+            mine is not None and theirs is not None and np.array_equal(mine, theirs)
         )
         return (
             np.array_equal(self.opacity_points, other.opacity_points)
@@ -328,4 +379,4 @@ class TransferFunction:
             and self.table_size == other.table_size
         )
 
-    __hash__ = None
+    # No __hash__: defining __eq__ leaves it None, so a (mutable) transfer function is unhashable.

@@ -9,9 +9,10 @@ from __future__ import annotations
 
 import numpy as np
 
-from .._validate import as_field, as_flag, as_lighting, as_positive
+from .._validate import as_field, as_flag, as_positive
 from ..fields import Volume
 from ..rendering.camera import Camera
+from ..rendering.shading import Lighting
 from ..rendering.transfer import TransferFunction
 from .backend import prepare_environment
 
@@ -149,17 +150,17 @@ def transfer_function_to_pyvista(
     *,
     unit_distance: float = 1.0,
     shade: bool = False,
-    ambient: float = 0.25,
-    diffuse: float = 0.75,
-    specular: float = 0.3,
-    shininess: float = 16.0,
+    lighting: Lighting | None = None,
 ):
     """A ``pyvista.plotting.volume_property.VolumeProperty`` holding ``tf``.
 
     Give it to a volume added with ``plotter.add_volume``: ``actor.prop = to_pyvista(tf, ...)``.
     It has the opacity and colour functions of :func:`transfer_function_to_vtk`, the gradient
     opacity if there is one, trilinear interpolation, the opacity unit distance and the lighting
-    coefficients that :func:`~volvis_edu.rendering.render` takes.
+    coefficients of ``lighting`` (a :class:`~volvis_edu.Lighting`, as
+    :func:`~volvis_edu.rendering.render` takes; default ``Lighting()``). Its direction is the
+    scene's, not the property's: a ``Lighting`` with a direction is refused (add a
+    ``pyvista.Light`` to the plotter instead).
 
     Examples
     --------
@@ -168,7 +169,15 @@ def transfer_function_to_pyvista(
     >>> round(prop.GetScalarOpacityUnitDistance(), 3), prop.GetScalarOpacity().GetSize()
     (0.5, 2)
     """
-    ambient, diffuse, specular, shininess = as_lighting(ambient, diffuse, specular, shininess)
+    if lighting is None:
+        lighting = Lighting()
+    elif not isinstance(lighting, Lighting):
+        raise TypeError(f"lighting must be a volvis_edu.Lighting, got {type(lighting).__name__}")
+    if lighting.direction is not None:
+        raise ValueError(
+            f"lighting: a volume property has no light direction (got {lighting.direction}); "
+            "add a pyvista.Light to the plotter and give Lighting(direction=None)"
+        )
     unit_distance = as_positive(unit_distance, "unit_distance")
     opacity, color = transfer_function_to_vtk(tf)
     from pyvista.plotting.volume_property import VolumeProperty
@@ -186,8 +195,8 @@ def transfer_function_to_pyvista(
     prop.SetInterpolationTypeToLinear()
     prop.SetScalarOpacityUnitDistance(float(unit_distance))
     prop.SetShade(as_flag(shade, "shade"))
-    prop.SetAmbient(float(ambient))
-    prop.SetDiffuse(float(diffuse))
-    prop.SetSpecular(float(specular))
-    prop.SetSpecularPower(shininess)
+    prop.SetAmbient(lighting.ambient)
+    prop.SetDiffuse(lighting.diffuse)
+    prop.SetSpecular(lighting.specular)
+    prop.SetSpecularPower(lighting.shininess)
     return prop
