@@ -27,26 +27,15 @@ import argparse
 import sys
 
 import datasets_gen
+from benchmarks.cases_rendering import PHANTOM_TF  # the same classification as the ray caster's rows
 from benchmarks.runner import CASES, case, format_table, run_case
-from volvis_edu import Camera, TransferFunction, render, render_slices, splat
+from volvis_edu import Camera, render, render_slices, splat
 from volvis_edu.rendering.object_order import classify
 from volvis_edu.rendering.raycast import prepare
 
 GRID = {"tiny": 32, "small": 64, "full": 128}
 IMAGES = (256, 512)
 STEP = 0.5
-
-#: Air and noise transparent, soft tissue a faint fog, blood and bone stronger.
-PHANTOM_TF = TransferFunction(
-    [(0, 0.0), (9, 0.0), (30, 0.01), (100, 0.02), (130, 0.3), (170, 0.05), (200, 0.1), (255, 0.6)],
-    [
-        (0, 0, 0, 0),
-        (30, 0.9, 0.6, 0.5),
-        (100, 0.95, 0.62, 0.6),
-        (130, 0.85, 0.1, 0.05),
-        (255, 0.95, 0.93, 0.88),
-    ],
-)
 
 
 def _make(image: int):
