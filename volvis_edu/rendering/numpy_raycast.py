@@ -81,6 +81,13 @@ def _sample_t(s, t_near, step, n_full, rest, offset=0.5):
     return np.where(s < n_full, t_near + (s + offset) * step, t_near + n_full * step + offset * rest)
 
 
+def _sample_cells(data_shape, s, active, origins, directions, t_near, step, n_full, rest, offsets):
+    """Cells and local coordinates of sample ``s`` of the rays ``active`` (``offsets``: see ``_sample_t``)."""
+    offset = 0.5 if offsets is None else offsets[active]
+    t = _sample_t(s, t_near[active], step, n_full[active], rest[active], offset)
+    return _cells(data_shape, origins[active] + t[:, None] * directions[active])
+
+
 def march_composite(
     data,
     grad,
@@ -131,10 +138,8 @@ def march_composite(
     active = np.flatnonzero(n_steps > 0)
     s = 0
     while active.size:
-        # Sample s of every active ray.
-        offset = 0.5 if offsets is None else offsets[active]
-        t = _sample_t(s, t_near[active], step, n_full[active], rest[active], offset)
-        cell, weights = _cells(data.shape, origins[active] + t[:, None] * directions[active])
+        cell, weights = _sample_cells(data.shape, s, active, origins, directions, t_near, step, n_full, rest,
+                                      offsets)  # fmt: skip
         weights = weights.astype(np.float32)  # the kernel blends the float32 samples in float32
         counts[active] += 1
         alpha, color = _classify(data, grad, shade_gradient, cell, weights, tables)
@@ -154,16 +159,8 @@ def march_composite(
 
 def _classify(data, grad, shade_gradient, cell, weights, tables):
     """Opacity and colour of samples at ``cell`` + ``weights`` (the kernel's steps 1-4)."""
-    (
-        color_table,
-        alpha_table,
-        table_lo,
-        table_scale,
-        gradient_table,
-        gradient_lo,
-        gradient_scale,
-        shading,
-    ) = tables
+    color_table, alpha_table, table_lo, table_scale = tables[:4]
+    gradient_table, gradient_lo, gradient_scale, shading = tables[4:]
     value = trilinear_numpy(data, cell, weights).astype(np.float64)
     alpha = interpolate_table(alpha_table, value, table_lo, table_scale)
     color = interpolate_table(color_table, value, table_lo, table_scale)
@@ -234,9 +231,8 @@ def march_mip(data, origins, directions, t_near, t_far, step, offsets=None):
     active = np.flatnonzero(n_steps > 0)
     s = 0
     while active.size:
-        offset = 0.5 if offsets is None else offsets[active]
-        t = _sample_t(s, t_near[active], step, n_full[active], rest[active], offset)
-        cell, weights = _cells(data.shape, origins[active] + t[:, None] * directions[active])
+        cell, weights = _sample_cells(data.shape, s, active, origins, directions, t_near, step, n_full, rest,
+                                      offsets)  # fmt: skip
         best[active] = np.maximum(best[active], trilinear_numpy(data, cell, weights))
         counts[active] += 1
         active = active[s + 1 < n_steps[active]]
