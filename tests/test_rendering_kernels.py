@@ -6,7 +6,6 @@ import pytest
 import datasets_gen
 from volvis_edu import Lighting, TransferFunction
 from volvis_edu.rendering import _raycast_kernels as K
-from volvis_edu.rendering import _transfer_kernels as TK
 from volvis_edu.rendering.compositing import correct_opacity
 from volvis_edu.rendering.raycast import prepare, shading_parameters, visible_blocks
 from volvis_edu.rendering.shading import blinn_phong
@@ -42,10 +41,10 @@ def test_table_position_finds_the_entry_and_fraction_and_clamps_at_the_ends():
     lo, scale, n = 10.0, 2.0, 5
     cases = {10.0: (0, 0.0), 10.75: (1, 0.5), 11.6: (3, 0.2), 12.0: (3, 1.0), 3.0: (0, 0.0), 99.0: (3, 1.0)}
     for value, (index, frac) in cases.items():
-        got = TK.table_position(value, lo, scale, n)
+        got = K.table_position(value, lo, scale, n)
         assert got[0] == index and got[1] == pytest.approx(frac, abs=1e-12), value
-    assert TK.table_position(np.inf, lo, scale, n) == (3, 1.0)
-    assert TK.table_position(-np.inf, lo, scale, n) == (0, 0.0)
+    assert K.table_position(np.inf, lo, scale, n) == (3, 1.0)
+    assert K.table_position(-np.inf, lo, scale, n) == (0, 0.0)
 
 
 def test_the_table_lookup_blends_two_entries_and_keeps_nan_and_shape():
@@ -60,7 +59,6 @@ def test_the_table_lookup_blends_two_entries_and_keeps_nan_and_shape():
         interpolate_table(table[:1], [0.5], 0.0, 1.0)
     # the renderers' kernels and TransferFunction.lookup read the same table the same way
     tf = TransferFunction([(-1, 0.0), (0.3, 0.9), (2, 0.1)], [(-1, 0, 0, 1), (2, 1, 0.5, 0)], table_size=64)
-    assert K.table_position is TK.table_position
     assert np.array_equal(tf.lookup([0.3, 5.0]), interpolate_table(tf.table(), [0.3, 5.0], -1.0, 63 / 3))
 
 

@@ -10,7 +10,7 @@ at its middle (``slabs``, ``sample_t``). Rays are handed to threads in square ti
 
 Per sample the pipeline of the lecture: 1. interpolation (trilinear, of the float32 samples in
 float32), 2. gradient (central differences once per volume, interpolated like the value),
-3. classification (lookup table: ``table_position`` of ``_transfer_kernels``, the one lookup),
+3. classification (lookup table: ``table_position``, the package's one table lookup),
 4. shading (Blinn-Phong of the interpolated gradient's direction, ``shading_at``), 5. compositing (front to back, with early ray termination). Empty space
 is leapt over: every block of cells knows how far (in blocks) the nearest block with a visible
 value is (``leap_distance_kernel``), and a ray in an empty block jumps across all of that.
@@ -25,7 +25,40 @@ import numpy as np
 from numba import njit, prange
 
 from .._fields_kernels import FMA, cell_and_weight, project_point, trilinear_at
-from ._transfer_kernels import table_position
+
+
+@njit(cache=True, fastmath=FMA)
+def table_position(value, lo, scale, n):
+    """Entry ``index`` and fraction ``frac`` of ``value`` in a lookup table of ``n`` entries from ``lo``.
+
+    Entry ``e`` holds the function at ``lo + e / scale``; the value lies ``frac`` of the way from
+    entry ``index`` to entry ``index + 1``. Values beyond the ends (infinities too) get the end
+    entries.
+    """
+    p = min(max((value - lo) * scale, 0.0), n - 1.0)  # beyond the ends: the end entries
+    # max(.., 0) changes nothing (p >= 0) but tells the compiler: no wrap-around test on reads
+    index = max(min(int(p), n - 2), 0)
+    return index, p - index
+
+
+@njit(cache=True, fastmath=FMA)
+def lookup_kernel(table, values, lo, scale, out):
+    """``out[v]``: row ``table_position(values[v])`` of ``table`` (n, c) blended linearly with the next.
+
+    What :meth:`TransferFunction.lookup` runs (through ``transfer.interpolate_table``), so the NumPy
+    ray caster, MIP's classification and the object-order renderers read a table exactly as the
+    kernels here do. A NaN value has no place in the table: its row of ``out`` is NaN.
+    """
+    n, channels = table.shape
+    for v in range(values.shape[0]):
+        value = values[v]
+        if math.isnan(value):
+            for c in range(channels):
+                out[v, c] = math.nan
+            continue
+        index, frac = table_position(value, lo, scale, n)
+        for c in range(channels):
+            out[v, c] = table[index, c] * (1.0 - frac) + table[index + 1, c] * frac
 
 
 @njit(cache=True, fastmath=FMA)

@@ -18,7 +18,7 @@ from __future__ import annotations
 import numpy as np
 
 from .._validate import as_finite_scalar, as_positive, as_positive_int, check_memory
-from . import _transfer_kernels as _k
+from . import _raycast_kernels as _k
 
 __all__ = ["TransferFunction", "interpolate_table"]
 
@@ -46,8 +46,8 @@ def interpolate_table(table, values, lo: float, scale: float) -> np.ndarray:
     """Linear interpolation in a lookup table whose entry ``e`` holds the function at ``lo + e / scale``.
 
     The one table lookup of the renderers: the compiled ``table_position`` of
-    :mod:`~volvis_edu.rendering._transfer_kernels` (which the ray caster's kernels call per
-    sample) run over every value. Values beyond the table's ends get the end entries, NaN gives NaN.
+    :mod:`~volvis_edu.rendering._raycast_kernels` (which the ray caster's kernels call per
+    sample) run over every value (``lookup_kernel``). Values beyond the table's ends get the end entries, NaN gives NaN.
 
     Parameters
     ----------
