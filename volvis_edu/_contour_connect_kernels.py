@@ -41,13 +41,22 @@ def _emit(faces, t, m, step_a, i, j, j0, n, b_order):
 
 @njit(cache=True)
 def greedy_band(a, b, b_order, j0, faces):
-    """Shortest diagonal first (Christiansen & Sederberg 1978), starting at the span (a_0, b_j0)."""
+    """Shortest diagonal first (Christiansen & Sederberg 1978), starting at the span (a_0, b_j0).
+
+    A walk may not make m steps along a in a row (one point of b joined to every point of a) nor
+    n along b: such a walk is a "double fan", both fans through one span, whose diagonal would be
+    shared by four triangles (a non-manifold edge). Every other walk is a proper band."""
     m, n = a.shape[0], b.shape[0]
     i, j = 0, 0
+    run_a, run_b = 0, 0  # steps along a (along b) since the last step along the other
     for t in range(m + n):
         if i == m:
             step_a = False
         elif j == n:
+            step_a = True
+        elif run_a == m - 1:
+            step_a = False  # one more would take a all the way round b_j: a double fan
+        elif run_b == n - 1:
             step_a = True
         else:
             # the two candidates' new diagonals: a_i+1 -- b_j or a_i -- b_j+1
@@ -57,74 +66,82 @@ def greedy_band(a, b, b_order, j0, faces):
         _emit(faces, t, m, step_a, i, j, j0, n, b_order)
         if step_a:
             i += 1
+            run_a, run_b = run_a + 1, 0
         else:
             j += 1
+            run_a, run_b = 0, run_b + 1
 
 
 @njit(cache=True)
-def _band_cost(a, b, b_order, j0, cost):
-    """Least total area of a walk from span (0, j0) to (m, n + j0), by rows (cost: a work row)."""
+def _band_walk(a, b, b_order, j0, cost_open, cost_turned, came):
+    """Least total area of a proper walk from span (0, j0) to (m, n + j0) whose first step is
+    along a, row by row (cost_*: work rows of n + 1). Returns that area; ``came`` (m + 1, n + 1, 2)
+    int8, or empty to skip it, receives each state's best move: 0 along b from (i, j - 1) with
+    the same flag, 1 along a from (i - 1, j) not turned, 2 along a from (i - 1, j) turned.
+
+    Every band has exactly one triangle on the edge a_0 a_1, so starting each walk with it (at
+    the b_j0 of that triangle) counts every band once. A state is a span and a flag, "turned":
+    whether a step along a came after the walk left b_0 (index 1 of the work rows). Reaching b_n
+    (b_0 again) unturned would mean all n steps along b at one point of a, a double fan, which
+    is not allowed (see :func:`greedy_band`)."""
     m, n = a.shape[0], b.shape[0]
-    for j in range(n + 1):  # row i = 0: steps along b only
-        if j == 0:
-            cost[0] = 0.0
-        else:
-            cost[j] = cost[j - 1] + triangle_area(
-                a[0], b[b_order[(j0 + j - 1) % n]], b[b_order[(j0 + j) % n]]
-            )
+    keep = came.shape[0] > 0
+    for j in range(n + 1):  # row i = 0: only the start, since the first step is along a
+        cost_open[j] = np.inf
+        cost_turned[j] = np.inf
+    cost_open[0] = 0.0
     for i in range(1, m + 1):
         ai0, ai1 = a[(i - 1) % m], a[i % m]
-        for j in range(n + 1):
-            bj = b[b_order[(j0 + j) % n]]
-            best = cost[j] + triangle_area(ai0, bj, ai1)  # from (i-1, j) along a
-            if j > 0:
-                along_b = cost[j - 1] + triangle_area(ai1, b[b_order[(j0 + j - 1) % n]], bj)
-                if along_b < best:
-                    best = along_b
-            cost[j] = best
-    return cost[n]
+        b0 = b[b_order[j0 % n]]
+        cost_open[0] = cost_open[0] + triangle_area(ai0, b0, ai1)  # along a on b_0
+        if keep:
+            came[i, 0, 0] = 1
+        for j in range(1, n + 1):
+            bj_prev, bj = b[b_order[(j0 + j - 1) % n]], b[b_order[(j0 + j) % n]]
+            along_a = triangle_area(ai0, bj, ai1)
+            from_open = cost_open[j] + along_a  # the row above's states, not yet overwritten
+            from_turned = cost_turned[j] + along_a
+            along_b = triangle_area(ai1, bj_prev, bj)
+            cost_open[j] = cost_open[j - 1] + along_b if j < n else np.inf
+            best, move = from_open, 1
+            if from_turned < best:
+                best, move = from_turned, 2
+            if cost_turned[j - 1] + along_b < best:  # (cost_turned[0] is always inf)
+                best, move = cost_turned[j - 1] + along_b, 0
+            cost_turned[j] = best
+            if keep:
+                came[i, j, 0] = 0
+                came[i, j, 1] = move
+    return cost_turned[n]
 
 
 @njit(cache=True)
 def optimal_band(a, b, b_order, faces):
     """The least-area band: the dynamic programme for every start span (a_0, b_j0), then the
-    best one again with its choices kept, walked back from the end. O(m n^2) time, O(m n) memory."""
+    best one again with its moves kept, walked back from the end. O(m n^2) time, O(m n) memory."""
     m, n = a.shape[0], b.shape[0]
-    cost = np.empty(n + 1, np.float64)
+    cost_open = np.empty(n + 1, np.float64)
+    cost_turned = np.empty(n + 1, np.float64)
+    none = np.empty((0, 0, 2), np.int8)
     best_j0, best = 0, np.inf
     for j0 in range(n):
-        c = _band_cost(a, b, b_order, j0, cost)
+        c = _band_walk(a, b, b_order, j0, cost_open, cost_turned, none)
         if c < best:
             best, best_j0 = c, j0
     j0 = best_j0
-    table = np.empty((m + 1, n + 1), np.float64)
-    came_along_a = np.zeros((m + 1, n + 1), np.bool_)
-    for i in range(m + 1):
-        for j in range(n + 1):
-            if i == 0 and j == 0:
-                table[0, 0] = 0.0
-                continue
-            value = np.inf
-            if i > 0:
-                value = table[i - 1, j] + triangle_area(a[(i - 1) % m], b[b_order[(j0 + j) % n]], a[i % m])
-                came_along_a[i, j] = True
-            if j > 0:
-                along_b = table[i, j - 1] + triangle_area(
-                    a[i % m], b[b_order[(j0 + j - 1) % n]], b[b_order[(j0 + j) % n]]
-                )
-                if along_b < value:
-                    value = along_b
-                    came_along_a[i, j] = False
-            table[i, j] = value
-    i, j = m, n
+    came = np.zeros((m + 1, n + 1, 2), np.int8)
+    area = _band_walk(a, b, b_order, j0, cost_open, cost_turned, came)
+    i, j, turned = m, n, 1
     for t in range(m + n - 1, -1, -1):
-        if came_along_a[i, j]:
-            i -= 1
-            _emit(faces, t, m, True, i, j, j0, n, b_order)
-        else:
+        move = came[i, j, turned] if j > 0 else 1
+        if move == 0:
             j -= 1
             _emit(faces, t, m, False, i, j, j0, n, b_order)
-    return table[m, n]
+        else:
+            i -= 1
+            turned = 1 if move == 2 else 0
+            _emit(faces, t, m, True, i, j, j0, n, b_order)
+    return area
 
 
 @njit(cache=True)

@@ -65,17 +65,46 @@ def _as_contour(contour, name: str) -> np.ndarray:
         raise ValueError(
             f"{name}: coordinates up to {float(np.abs(p).max()):g} overflow float32, the mesh's type"
         )
-    if np.any(np.all(p == np.roll(p, -1, axis=0), axis=1)):
-        raise ValueError(f"{name} has two equal consecutive points (a zero-length edge)")
+    repeated = np.flatnonzero(np.all(p == np.roll(p, -1, axis=0), axis=1))
+    if len(repeated):
+        i = int(repeated[0])
+        raise ValueError(
+            f"{name} has two equal consecutive points (a zero-length edge): points {i} and "
+            f"{(i + 1) % len(p)} are both {tuple(p[i].tolist())}"
+        )
     if polygon_area(p) == 0.0:
-        raise ValueError(f"{name} encloses no area (its points are collinear)")
+        raise ValueError(
+            f"{name} encloses no area: its points are collinear, or it crosses itself so that its "
+            "loops cancel (a figure eight); a contour must run once round its region"
+        )
     return np.ascontiguousarray(p)
+
+
+def _as_heights(z_a, z_b) -> tuple[float, float]:
+    """The two slices' heights: finite, within float32 (the mesh's type), and still two heights there."""
+    heights = []
+    for value, name in ((z_a, "z_a"), (z_b, "z_b")):
+        z = as_finite_scalar(value, name)
+        if abs(z) > float(np.finfo(np.float32).max):
+            raise ValueError(f"{name} = {z:g} overflows float32, the mesh's type")
+        heights.append(z)
+    za, zb = heights
+    if za == zb:
+        raise ValueError(f"z_a and z_b must differ (the contours lie on two slices), got both {za:g}")
+    if np.float32(za) == np.float32(zb):
+        raise ValueError(
+            f"z_a and z_b ({za!r} and {zb!r}) are the same height in float32, the mesh's type: "
+            "the band would be flat; set the slices further apart"
+        )
+    return za, zb
 
 
 def _band(a2: np.ndarray, b2: np.ndarray, z_a: float, z_b: float, method: str) -> np.ndarray:
     """The band's triangles as numbers into ``[a points, b points]`` (input order), normals to the
-    contours' left. b is walked the way a runs; the shorter contour is the one searched over."""
-    swap = len(b2) > len(a2)  # the optimal search costs m n^2 with n the second contour: the shorter
+    contours' left. b is walked the way a runs. The greedy walk starts at a[0], as documented;
+    the optimal search (whose result does not depend on which contour comes first) runs over
+    the starts of the shorter contour, as its cost is m n^2 with n the second contour."""
+    swap = method == "optimal" and len(b2) > len(a2)
     if swap:
         a2, b2, z_a, z_b = b2, a2, z_b, z_a
     m, n = len(a2), len(b2)
@@ -85,7 +114,7 @@ def _band(a2: np.ndarray, b2: np.ndarray, z_a: float, z_b: float, method: str) -
     b_order = np.arange(n) if same_way else np.arange(n)[::-1].copy()
     faces = np.empty((m + n, 3), np.int64)
     if method == "optimal":
-        check_memory(9.0 * (m + 1) * (n + 1), "contour_a", f"the optimal band's table for {m} x {n} points")
+        check_memory(2.0 * (m + 1) * (n + 1), "contour_a", f"the optimal band's table for {m} x {n} points")
         _k.optimal_band(a, b, b_order, faces)
     else:
         j0 = int(np.argmin(((b2[b_order] - a2[0]) ** 2).sum(axis=1)))
@@ -110,12 +139,16 @@ def connect_contours(contour_a, contour_b, *, z_a, z_b, method: str = "shortest-
         :func:`~volvis_edu.marching_squares` gives) is dropped. They may run either way round:
         ``contour_b`` is walked in ``contour_a``'s direction.
     z_a, z_b : float
-        The heights of the two slices (different).
+        The heights of the two slices: different, also once rounded to float32 (the mesh's type).
     method : {"shortest-diagonal", "optimal"}, optional
         ``"shortest-diagonal"`` (default): start at ``a[0]`` and its nearest point of b, then at
-        each step add the triangle whose new edge across the band is shorter (linear time).
+        each step add the triangle whose new edge across the band is shorter, a tie stepping
+        along a (linear time); whichever contour is longer, the walk starts on ``a``.
         ``"optimal"``: the band of least total area over every triangulation of this kind
-        (dynamic programming for each start, ``O(m n min(m, n))`` time).
+        (dynamic programming for each start, ``O(m n min(m, n))`` time). Neither method joins
+        one point to the whole other contour while a point of that contour is joined to the
+        whole first one (a "double fan": its shared diagonal would belong to four triangles);
+        where the greedy rule would, it steps along the other contour instead.
 
     Returns
     -------
@@ -124,6 +157,15 @@ def connect_contours(contour_a, contour_b, *, z_a, z_b, method: str = "shortest-
         ``m + n`` triangles: an open band whose two boundary loops are the contours. The
         normals point to the left of ``contour_a``'s direction of travel (for a contour of
         :func:`~volvis_edu.marching_squares`: toward higher values).
+
+    Raises
+    ------
+    ValueError
+        A contour with fewer than 3 distinct points, two equal consecutive points, no enclosed
+        area, non-finite coordinates or coordinates beyond float32; equal heights; an unknown
+        method.
+    TypeError
+        A height that is not a real number.
 
     Examples
     --------
@@ -138,10 +180,7 @@ def connect_contours(contour_a, contour_b, *, z_a, z_b, method: str = "shortest-
     """
     a = _as_contour(contour_a, "contour_a")
     b = _as_contour(contour_b, "contour_b")
-    za = as_finite_scalar(z_a, "z_a")
-    zb = as_finite_scalar(z_b, "z_b")
-    if za == zb:
-        raise ValueError(f"z_a and z_b must differ (the contours lie on two slices), got both {za:g}")
+    za, zb = _as_heights(z_a, z_b)
     method = as_choice(method, METHODS, "method")
     faces = _band(a, b, za, zb, method)
     vertices = np.vstack(
@@ -379,7 +418,8 @@ def surface_from_slices(
         for group_lo, group_hi in _groups(pairs):
             if len(group_lo) == 1 and len(group_hi) == 1:
                 a, b = group_lo[0], group_hi[0]
-                band = _band(contours[k][a], contours[k + 1][b], 0.0, 1.0, method)
+                # the slices' real gap: the least-area band depends on it (the greedy one does not)
+                band = _band(contours[k][a], contours[k + 1][b], 0.0, sz, method)
                 m = len(contours[k][a])
                 faces.append(np.where(band < m, band + starts[k][a], band - m + starts[k + 1][b]))
                 result.joined.append((k, a, b))
