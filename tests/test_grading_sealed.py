@@ -9,6 +9,7 @@ import shutil
 import stat
 import subprocess
 import sys
+import tempfile
 import textwrap
 import time
 from pathlib import Path
@@ -520,6 +521,153 @@ def test_fallback_is_loud_and_still_hides_the_course(monkeypatch, capfd):
     if sandbox.isolation_prefix()[0]:
         assert listing == [] and tmp == []
     assert "UNSEALED" in summary and "NOT sealed" in capfd.readouterr().err
+
+
+# The worker's /tmp is its own whatever the paths of the checkout and the venv: each run below
+# shows the course to the grader through a path under one of the shared folders (a bind mount in
+# a private mount namespace of its own), puts markers in the host's shared folders and the
+# grader's temporary folder, and starts a worker of each mode from there.
+CHECKOUT_PLACES = ("/tmp", "/var/tmp", "/dev/shm", "home")
+
+WORKER_LOOKS = """
+import os
+def look(folders, markers):
+    listed = {}
+    for folder in folders:
+        try:
+            listed[folder] = sorted(os.listdir(folder))
+        except OSError as exc:
+            listed[folder] = type(exc).__name__
+    read = []
+    for path in markers:
+        try:
+            with open(path) as fh:
+                read.append(fh.read())
+        except OSError:
+            pass
+    return [listed, read]
+"""
+
+GRADER_FROM_THERE = """
+import json, os, sys
+sys.path.insert(0, os.getcwd())
+from volvis_edu.grading import sandbox
+from volvis_edu.grading.sandbox import Limits, Session
+folders, markers, src = json.loads(sys.argv[1])
+seen = {}
+for mode in ("bwrap", "unshare"):
+    os.environ[sandbox.SANDBOX_ENV] = mode
+    sandbox.sandbox_mode.cache_clear()
+    if mode == "bwrap" and sandbox.sandbox_mode()[0] != "bwrap":
+        continue  # no bubblewrap on this machine: the fallback is the one to check
+    with Session([(0, src)], limits=Limits(call_timeout=20.0, startup_timeout=60.0)) as s:
+        result = s.call("look", (folders, markers))
+        seen[mode] = [s.protections.mode, result.status, result.error, result.value]
+print("SEEN" + json.dumps(seen))
+"""
+
+
+@needs_root  # bind mounts in a mount namespace of its own
+@pytest.mark.parametrize("place", CHECKOUT_PLACES)
+def test_worker_tmp_is_private_and_empty_wherever_the_checkout_lies(place, tmp_path):
+    if not shutil.which("unshare") or not sandbox.isolation_prefix()[0]:
+        pytest.skip("no mount namespaces on this machine: the fallback runs unisolated, as it reports")
+    home = Path(os.path.expanduser("~"))
+    base = Path(place if place != "home" else home) / f"volvis-checkout-{os.getpid()}"
+    venv = Path(sys.prefix).resolve()
+    inside = venv.is_relative_to(ROOT)
+    repo_at = base / "repo"
+    venv_at = repo_at / venv.relative_to(ROOT) if inside else base / "venv"
+    grader_tmp = base / "grader-tmp"
+    secret = f"host-secret-{os.getpid()}"
+    markers = [f"/tmp/volvis-marker-{os.getpid()}", f"/var/tmp/volvis-marker-{os.getpid()}"]
+    markers += [f"/dev/shm/volvis-marker-{os.getpid()}", str(grader_tmp / "marker")]
+    folders = ["/tmp", "/var/tmp", "/dev/shm", str(grader_tmp), str(repo_at), str(home)]
+    python = venv_at / Path(sys.executable).relative_to(sys.prefix)
+    arguments = json.dumps([folders, markers, textwrap.dedent(WORKER_LOOKS)])
+    binds = 'mount --bind "$1" "$2/repo" && cd "$2/repo"'
+    if not inside:
+        binds += ' && mkdir -p "$2/venv" && mount --bind "$3" "$2/venv"'
+    script = (
+        f'mkdir -p "$2/repo" "$2/grader-tmp" && {binds} && for m in {" ".join(markers)}; do '
+        f'echo {secret} > "$m"; done && TMPDIR="$2/grader-tmp" exec "$4" -c "$5" "$6"'
+    )
+    try:
+        done = subprocess.run(
+            ["unshare", "--mount", "--propagation", "private", "/bin/sh", "-c", script, "sh",
+             str(ROOT), str(base), str(venv), str(python), GRADER_FROM_THERE, arguments],
+            capture_output=True, text=True, timeout=300,
+        )  # fmt: skip
+    finally:
+        for marker in markers[:3]:
+            Path(marker).unlink(missing_ok=True)
+        shutil.rmtree(base, ignore_errors=True)  # the mount points only: the binds ended with it
+    assert done.returncode == 0 and "SEEN" in done.stdout, done.stderr[-3000:]
+    seen = json.loads(done.stdout.split("SEEN", 1)[1])
+    assert "unshare" in seen and (set(seen) == {"bwrap", "unshare"}) == SEALED
+    for mode, (used, status, error, value) in seen.items():
+        assert used == mode and status == "ok", (mode, error)
+        listed, read = value
+        assert read == [], (mode, place)  # no marker of the host's, by its path
+        assert listed["/tmp"] == [] and listed["/dev/shm"] == [], (mode, place, listed)
+        if mode == "bwrap" or listed["/var/tmp"] != "FileNotFoundError":
+            assert listed["/var/tmp"] in ([], "FileNotFoundError"), (mode, place, listed)
+        for hidden in (str(grader_tmp), str(repo_at)):
+            assert listed[hidden] in ([], "FileNotFoundError", "PermissionError"), (mode, place, listed)
+
+
+@pytest.mark.parametrize("mode", ["bwrap", "unshare"])
+def test_interpreter_files_under_tmp_are_bound_back_read_only(mode, monkeypatch):
+    """An interpreter installed under /tmp: its files are bound, read-only, into the worker's
+    private /tmp, which holds nothing else of the host's."""
+    if mode == "bwrap" and not SEALED:
+        pytest.skip("no bubblewrap here: the fallback's case below covers this machine")
+    if mode == "unshare" and not sandbox.isolation_prefix()[0]:
+        pytest.skip("no mount namespaces on this machine: the fallback runs unisolated, as it reports")
+    folder = Path(tempfile.mkdtemp(prefix="volvis-interpreter-", dir="/tmp"))
+    folder.chmod(0o755)
+    library = folder / "libvolvis-fake.so.1"
+    library.write_text("a library the interpreter loads\n")
+    library.chmod(0o666)  # writable but for the read-only mount (OSError: read-only file system)
+    marker = Path("/tmp") / f"volvis-marker-{os.getpid()}"
+    marker.write_text("the host's own file\n")
+    real = sandbox._shared_libraries
+    src = """
+        import os
+        def look(library, marker):
+            found = []
+            for path in (library, marker):
+                try:
+                    with open(path) as fh:
+                        found.append(fh.read())
+                except OSError as exc:
+                    found.append(type(exc).__name__)
+            try:
+                with open(library, 'a') as fh:
+                    fh.write('changed')
+                found.append('written')
+            except OSError as exc:
+                found.append(type(exc).__name__)
+            return [found, sorted(os.listdir('/tmp')), sorted(os.listdir(os.path.dirname(library)))]
+    """
+    caches = (sandbox._sealed_layout, sandbox._fallback_mounts, sandbox.sandbox_mode)
+    try:
+        monkeypatch.setattr(sandbox, "_shared_libraries", lambda exe: [*real(exe), (str(library), False)])
+        monkeypatch.setenv(sandbox.SANDBOX_ENV, mode)
+        for cache in caches:
+            cache.cache_clear()
+        with session(src) as s:
+            result = call(s, "look", str(library), str(marker))
+    finally:
+        monkeypatch.undo()
+        for cache in caches:
+            cache.cache_clear()
+        marker.unlink()
+        shutil.rmtree(folder)
+    assert result.ok and s.protections.mode == mode, result.error
+    found, tmp, beside = result.value
+    assert found[0] == "a library the interpreter loads\n" and found[1:] == ["FileNotFoundError", "OSError"]
+    assert tmp == [folder.name] and beside == [library.name]
 
 
 # -- a real batch: two students graded at once ------------------------------------------------

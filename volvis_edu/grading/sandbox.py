@@ -13,7 +13,9 @@ Modes, best first (``VOLVIS_EDU_SANDBOX`` = ``auto``, ``bwrap``, ``unshare`` or 
     own pid, network, ipc and uts namespaces; as root, a uid of its own from a reserved range.
 ``unshare``
     The fallback: own pid, network and mount namespaces, private sized ``/tmp``, ``/var/tmp``
-    and ``/dev/shm``, the repository and home folders hidden, a uid of its own (as root).
+    and ``/dev/shm`` (always: wherever the checkout, the venv or the grader's temporary folder
+    lie), NumPy read-only under ``/opt/volvis-worker/site`` as in ``bwrap``, the repository, home
+    folders and the grader's temporary folder hidden, a uid of its own (as root).
 ``none``
     A separate process with rlimits only.
 
@@ -46,8 +48,6 @@ from dataclasses import dataclass, field
 from functools import lru_cache
 from pathlib import Path
 
-import numpy as np
-
 from .wire import decode_value, encode_value
 
 WORKER_SCRIPT = Path(__file__).with_name("worker.py")
@@ -77,6 +77,7 @@ REQUIRE_SANDBOX_ENV = "VOLVIS_EDU_REQUIRE_SANDBOX"  # "1": refuse to grade unsea
 UID_BASE = 1_900_000_000
 UID_SLOTS = 4096
 SEALED_DIR = "/opt/volvis-worker"  # where the worker script and the allowed packages sit inside
+SEALED_SITE = f"{SEALED_DIR}/site"
 _LOCK_DIR = "/run/volvis-edu-uids"
 _CGROUP_ROOT = "/sys/fs/cgroup"
 
@@ -204,7 +205,7 @@ def isolation_prefix() -> tuple[tuple[str, ...], bool]:
     if not unshare:
         return (), False
     base = ("--net", "--pid", "--mount", "--fork", "--mount-proc", "--kill-child=SIGKILL")
-    candidates = [((unshare, *base), False)] if os.geteuid() == 0 else []
+    candidates: list[tuple[tuple[str, ...], bool]] = [((unshare, *base), False)] if os.geteuid() == 0 else []
     candidates.append(((unshare, "--user", "--map-root-user", *base), True))
     for prefix, user_ns in candidates:
         try:
@@ -337,23 +338,16 @@ def _sealed_layout() -> tuple[tuple[str, ...], tuple[str, ...], str]:
             binds[lib] = os.path.realpath(lib)
     if os.path.exists("/etc/ld.so.cache"):
         binds["/etc/ld.so.cache"] = "/etc/ld.so.cache"
-    site = f"{SEALED_DIR}/site"
-    for name in ALLOWED_PACKAGES:
-        spec = importlib.util.find_spec(name)
-        if spec is None or not spec.submodule_search_locations:
-            continue
-        package = os.path.realpath(next(iter(spec.submodule_search_locations)))
-        binds[f"{site}/{name}"] = package
-        libs = os.path.join(os.path.dirname(package), f"{name}.libs")  # wheels' bundled libraries
-        if os.path.isdir(libs):
-            binds[f"{site}/{name}.libs"] = os.path.realpath(libs)
+    binds.update(_allowed_package_binds())
     binds[f"{SEALED_DIR}/worker.py"] = str(WORKER_SCRIPT.resolve())
 
     # Drop destinations inside a folder that is mounted anyway.
     folders = [d for d, s in binds.items() if os.path.isdir(s)]
     dests = sorted(d for d in binds if not any(d != f and d.startswith(f.rstrip("/") + "/") for f in folders))
     args: list[str] = []
-    made = {"/"}
+    # Mounted before these binds (see _bwrap_command), so that an interpreter living under /tmp
+    # is bound into the private /tmp rather than covered by it.
+    made = {"/", "/tmp", "/dev", "/dev/shm", "/proc"}
     for dest in dests:
         # bubblewrap creates missing parents as root-only (0700): make them traversable first.
         parents = []
@@ -372,7 +366,23 @@ def _sealed_layout() -> tuple[tuple[str, ...], tuple[str, ...], str]:
         if os.path.isdir(path):
             args += ["--perms", "0555", *_tmpfs_size(4096), "--tmpfs", path]
     command = (exe, "-I", "-S", "-B", f"{SEALED_DIR}/worker.py")
-    return tuple(args), command, site
+    return tuple(args), command, SEALED_SITE
+
+
+def _allowed_package_binds() -> dict[str, str]:
+    """``{destination: source}`` putting each allowed package (and the libraries its wheel
+    bundles) under :data:`SEALED_SITE`, where both sealing modes import it from."""
+    binds = {}
+    for name in ALLOWED_PACKAGES:
+        spec = importlib.util.find_spec(name)
+        if spec is None or not spec.submodule_search_locations:
+            continue
+        package = os.path.realpath(next(iter(spec.submodule_search_locations)))
+        binds[f"{SEALED_SITE}/{name}"] = package
+        libs = os.path.join(os.path.dirname(package), f"{name}.libs")  # wheels' bundled libraries
+        if os.path.isdir(libs):
+            binds[f"{SEALED_SITE}/{name}.libs"] = os.path.realpath(libs)
+    return binds
 
 
 def _bwrap_namespace_args() -> list[str]:
@@ -415,13 +425,15 @@ def _tmpfs_size(size: int) -> list[str]:
 def _bwrap_command(limits: Limits) -> tuple[list[str], str]:
     fs, command, site = _sealed_layout()
     size = _tmpfs_size(limits.tmpfs_bytes)
+    # The private folders come first: bubblewrap mounts in order, and a later tmpfs would cover
+    # whatever the layout binds under it (an interpreter installed under /tmp).
     return [
         shutil.which("bwrap") or "bwrap",
-        *fs,
         "--perms", "1777", *size, "--tmpfs", "/tmp",
         "--dev", "/dev",
         "--perms", "1777", *size, "--tmpfs", "/dev/shm",
         "--proc", "/proc",
+        *fs,
         *_bwrap_namespace_args(),
         "--chdir", "/tmp",
         "--",
@@ -595,12 +607,13 @@ class _TreeCgroup:
                 self.paths.append(path)
             except OSError:
                 return
-            for controller, key, value in (
+            settings_v2: list[tuple[str, str, int | str]] = [
                 ("pids", "pids.max", limits.processes),
                 ("memory", "memory.max", limits.memory_bytes),
                 ("cpu", "cpu.max", "100000 100000"),
-            ):
-                if _write(os.path.join(path, key), value):
+            ]
+            for controller, key, setting in settings_v2:
+                if _write(os.path.join(path, key), setting):
                     self.held.append(controller)
             _write(os.path.join(path, "memory.swap.max"), 0)
 
@@ -612,7 +625,7 @@ class _TreeCgroup:
         return f"cgroup {self.version} ({', '.join(self.held)})" if self.held else ""
 
     def pids(self) -> set[int]:
-        found = set()
+        found: set[int] = set()
         for path in self.procs_files:
             try:
                 with open(path) as fh:
@@ -642,20 +655,32 @@ class _TreeCgroup:
 # -- the unsealed fallback's hiding list ---------------------------------------------------------
 
 
+# Covered by a fresh, writable tmpfs of the worker's own (the shared temporary folders), and the
+# folder whose fresh read-only tmpfs holds the allowed packages at SEALED_SITE.
+_PRIVATE_TMP = ("/tmp", "/var/tmp", "/dev/shm")
+_SITE_ROOT = "/opt"
+
+
+def _under(path: str, folder: str) -> bool:
+    return path == folder or path.startswith(folder.rstrip("/") + "/")
+
+
 def _fallback_hidden(keep: list[str]) -> list[str]:
-    """Folders and files to cover in the fallback's mount namespace: the repository, the homes
-    and the usual data folders, except the paths the worker runs on (and the folders leading
-    to them, whose other entries are covered one by one)."""
+    """Folders and files to cover in the fallback's mount namespace: the repository, the homes,
+    the usual data folders and the grader's temporary folder, except the paths the worker runs
+    on (and the folders leading to them, whose other entries are covered one by one). The
+    folders that get a fresh tmpfs anyway (:data:`_PRIVATE_TMP`, ``/opt``) are not listed."""
     from .._paths import repo_root
 
     keep = [os.path.realpath(k) for k in keep]
-    roots = [str(repo_root()), "/home", "/root", "/srv", "/mnt", "/media", "/opt", "/run"]
+    fresh = (*_PRIVATE_TMP, _SITE_ROOT)
+    roots = [str(repo_root()), "/home", "/root", "/srv", "/mnt", "/media", "/run", tempfile.gettempdir()]
     hidden: list[str] = []
 
     def visit(path: str, depth: int) -> None:
         if not os.path.lexists(path) or os.path.islink(path) or depth > 12:
             return
-        if any(k == path for k in keep):
+        if any(_under(path, f) for f in fresh) or any(k == path for k in keep):
             return
         if not any(k.startswith(path.rstrip("/") + "/") for k in keep):
             hidden.append(path)
@@ -668,21 +693,42 @@ def _fallback_hidden(keep: list[str]) -> list[str]:
             visit(os.path.join(path, child), depth + 1)
 
     for root in dict.fromkeys(os.path.realpath(r) for r in roots):
-        visit(root, 0)
+        if root != "/":  # TMPDIR=/ would cover the system itself
+            visit(root, 0)
     return hidden
 
 
 @lru_cache(maxsize=4)
 def _fallback_mounts(tmpfs_bytes: int) -> dict:
-    """What the fallback worker mounts in its own mount namespace before dropping its uid."""
-    numpy_dir = os.path.dirname(np.__file__)
-    # Python and NumPy are loaded before the mounts; only lazy imports still need their files.
-    keep = [_python_exe(), os.path.dirname(os.__file__), numpy_dir, numpy_dir + ".libs"]
-    keep += [lib for lib, _ in _shared_libraries(_python_exe())]
-    real = [os.path.realpath(k) for k in keep]
-    # A checkout under /tmp keeps its /tmp: covering it would take NumPy away from the worker.
-    tmpfs = [t for t in ("/tmp", "/var/tmp", "/dev/shm") if not any(k.startswith(t + "/") for k in real)]
-    return {"tmpfs": tmpfs, "size": tmpfs_bytes, "hide": _fallback_hidden(keep)}
+    """What the fallback worker mounts in its own mount namespace before dropping its uid.
+
+    The shared temporary folders always get a fresh tmpfs, wherever the checkout, the venv or
+    the grader's temporary folder lie; NumPy is bound read-only under :data:`SEALED_SITE` in a
+    fresh read-only ``/opt`` and imported from there (as in the sealed mode), so a venv under
+    ``/tmp`` leaves nothing of it in the worker's ``/tmp``. Only an interpreter installed under
+    one of those folders is bound back read-only at its own path ("rebind").
+    """
+    exe = _python_exe()
+    stdlib = os.path.dirname(os.path.realpath(os.__file__))
+    # The interpreter is running already; its files serve lazy imports of the standard library.
+    keep = [exe, stdlib, *(lib for lib, _ in _shared_libraries(exe))]
+    site_root = _SITE_ROOT if os.path.isdir(_SITE_ROOT) else None
+    packages = _allowed_package_binds()
+    if site_root is None:  # nowhere to put the site: the packages stay readable where they are
+        keep += packages.values()
+        packages = {}
+    real = list(dict.fromkeys(os.path.realpath(k) for k in keep if os.path.exists(k)))
+    fresh = (*_PRIVATE_TMP, _SITE_ROOT)
+    rebind = [k for k in real if any(_under(k, f) for f in fresh)]
+    rebind = [k for k in rebind if not any(o != k and _under(k, o) for o in rebind)]
+    return {
+        "tmpfs": [t for t in _PRIVATE_TMP if os.path.isdir(t)],
+        "size": tmpfs_bytes,
+        "site_root": site_root,
+        "site": packages,
+        "rebind": rebind,
+        "hide": _fallback_hidden(keep),
+    }
 
 
 def _worker_env(home: str) -> dict:
@@ -812,7 +858,8 @@ class Worker:
         self.start_seconds = 0.0
         self._slot: _UidSlot | None = None
         self._cgroup: _TreeCgroup | None = None
-        self._wfd = self._rfd = None
+        self._wfd: int | None = None
+        self._rfd: int | None = None
         self._streams: dict[str, int] = {}
         self._captured: dict[str, bytearray] = {}
         self._counts: dict[str, int] = {}
@@ -866,6 +913,7 @@ class Worker:
                 prefix, user_ns = isolation_prefix()
                 cmd = [*prefix, *cmd]
                 init["mounts"] = _fallback_mounts(lim.tmpfs_bytes)
+                init["sys_path"] = [SEALED_SITE]
                 cwd, home = "/", "/tmp"
             else:
                 self.workdir = tempfile.mkdtemp(prefix="volvis-grade-")
@@ -1161,10 +1209,13 @@ class Worker:
             remaining = deadline - time.monotonic()
             if remaining <= 0:
                 raise WorkerTimeout()
-            watch = [self._rfd, *self._streams.values()]
+            rfd = self._rfd
+            if rfd is None:
+                raise WorkerDied("the worker is not running")
+            watch = [rfd, *self._streams.values()]
             readable, _, _ = select.select(watch, [], [], remaining)
             for fd in readable:
-                if fd != self._rfd:
+                if fd != rfd:
                     self._drain(fd)
                     continue
                 try:

@@ -305,25 +305,75 @@ def open_descriptors():
 
 
 def seal_mounts(spec):
-    """The fallback's own sealing, in its private mount namespace, while still root there:
-    fresh sized tmpfs on the shared temporary folders, empty read-only ones over the folders
-    the grader named (the repository, homes), ``/dev/null`` over such files."""
+    """The fallback's own sealing, in its private mount namespace, while still root there.
+
+    In this order: a fresh sized tmpfs on each shared temporary folder and a fresh one on the
+    site root (``/opt``); the allowed packages bound read-only under the site, and the
+    interpreter's own files that lay under one of those folders bound back read-only at their
+    paths, both from descriptors opened before anything was covered; the site root made
+    read-only; then empty read-only tmpfs over the folders the grader named (the repository,
+    homes), ``/dev/null`` over such files. Returns whether everything held."""
     import ctypes
 
     libc = ctypes.CDLL(None, use_errno=True)
-    ms_rdonly, ms_nosuid, ms_nodev, ms_bind = 1, 2, 4, 4096
+    ms_rdonly, ms_nosuid, ms_nodev, ms_remount, ms_bind, ms_relatime = 1, 2, 4, 32, 4096, 1 << 21
+    # Flags a bind inherits from its source mount, which a remount inside a user namespace must
+    # repeat (the kernel locks them). statvfs reports them with the mount flags' values, except
+    # relatime (ST_RELATIME is 4096, MS_RELATIME 1 << 21).
+    same_value = os.ST_NOSUID | os.ST_NODEV | os.ST_NOEXEC | os.ST_NOATIME | os.ST_NODIRATIME
 
     def mount(source, target, fstype, flags, data):
-        if libc.mount(source.encode(), target.encode(), fstype, flags, data) != 0:
+        src = source.encode() if source is not None else None
+        if libc.mount(src, target.encode(), fstype, flags, data) != 0:
             raise OSError(ctypes.get_errno(), f"mount {target}")
+
+    def bind_read_only(fd, target, is_dir):
+        parent = os.path.dirname(target)
+        os.makedirs(parent, mode=0o755, exist_ok=True)
+        if is_dir:
+            os.makedirs(target, mode=0o755, exist_ok=True)
+        elif not os.path.exists(target):
+            os.close(os.open(target, os.O_WRONLY | os.O_CREAT | os.O_CLOEXEC, 0o444))
+        mount(f"/proc/self/fd/{fd}", target, None, ms_bind, None)
+        inherited = os.statvfs(target).f_flag
+        flags = (inherited & same_value) | (ms_relatime if inherited & os.ST_RELATIME else 0)
+        mount(None, target, None, ms_remount | ms_bind | ms_rdonly | flags, None)
 
     done = True
     size = int(spec.get("size", 64 << 20))
-    for target in spec.get("tmpfs", []):
+    site_root = spec.get("site_root")
+    wanted = [(dest, src) for dest, src in spec.get("site", {}).items()] if site_root else []
+    wanted += [(path, path) for path in spec.get("rebind", [])]
+    opened = []
+    for dest, src in wanted:  # before anything is covered: the sources may lie under /tmp or /opt
         try:
-            mount("tmpfs", target, b"tmpfs", ms_nosuid | ms_nodev, f"size={size},mode=1777".encode())
+            opened.append((dest, os.open(src, os.O_PATH | os.O_CLOEXEC), os.path.isdir(src)))
         except OSError:
-            done = done and target != "/var/tmp"
+            done = False
+    try:
+        for target in spec.get("tmpfs", []):
+            try:
+                mount("tmpfs", target, b"tmpfs", ms_nosuid | ms_nodev, f"size={size},mode=1777".encode())
+            except OSError:
+                done = False
+        if site_root:
+            try:
+                mount("tmpfs", site_root, b"tmpfs", ms_nosuid | ms_nodev, b"size=1048576,mode=0755")
+            except OSError:
+                done = False
+        for dest, fd, is_dir in opened:
+            try:
+                bind_read_only(fd, dest, is_dir)
+            except OSError:
+                done = False
+        if site_root:
+            try:
+                mount(None, site_root, None, ms_remount | ms_rdonly | ms_nosuid | ms_nodev, None)
+            except OSError:
+                done = False
+    finally:
+        for _, fd, _ in opened:
+            os.close(fd)
     for target in spec.get("hide", []):
         try:
             if os.path.isdir(target) and not os.path.islink(target):
@@ -402,6 +452,10 @@ def main():
         resource.setrlimit(resource.RLIMIT_NPROC, (limits["processes"], limits["processes"]))
         drop_privileges(int(uid), int(gid))
         dropped = True
+    hidden = True
+    if init.get("mounts"):
+        # Before NumPy is imported: the fallback binds it where sys_path below points.
+        hidden = seal_mounts(init["mounts"])
     sys.path[:0] = [p for p in init.get("sys_path", []) if isinstance(p, str)]
     import numpy  # noqa: F401
 
@@ -416,9 +470,6 @@ def main():
         for sub in ("numpy.linalg", "numpy.fft", "numpy.random"):
             __import__(sub)
 
-    hidden = True
-    if init.get("mounts"):
-        hidden = seal_mounts(init["mounts"])
     apply_limits(limits)
     if uid is not None and not dropped and os.getuid() == 0:
         try:
