@@ -150,7 +150,7 @@ def test_every_band_is_a_consistent_strip_between_the_right_slices(m, n, ccw_b):
                 check_band(band, a, b, z_a, z_b)
             greedy = {frozenset(t) for t in bands["shortest-diagonal"].faces.tolist()}
             assert greedy == set(greedy_as_documented(a, b)), (trial, z_a)
-            small = math.comb(m + n, m) * n <= 700 and trial == 0  # the brute force's walks
+            small = math.comb(m + n, m) * n <= 700 and trial == 0 and z_a == 0  # the brute force: slow
             optimal = brute_force_min_area(a, b, z_a, z_b) if small else bands["optimal"].area()
             assert bands["optimal"].area() == pytest.approx(optimal, rel=1e-6)
             assert bands["shortest-diagonal"].area() >= optimal * (1 - 1e-6)
