@@ -12,6 +12,7 @@ import sys
 import tempfile
 import textwrap
 import time
+from functools import lru_cache
 from pathlib import Path
 
 import pytest
@@ -34,7 +35,13 @@ pytestmark = pytest.mark.slow
 
 FAST = Limits(call_timeout=10.0, startup_timeout=60.0, cell_timeout=3.0)
 ROOT = repo_root()
-SEALED = sandbox.sandbox_mode()[0] == "bwrap"
+SEALED = sandbox.sandbox_mode()[0] == "bwrap"  # the mode these tests run in (VOLVIS_EDU_SANDBOX)
+
+
+@lru_cache(maxsize=1)
+def bwrap_works() -> bool:
+    """Whether bubblewrap seals here, whatever mode VOLVIS_EDU_SANDBOX picks for this run."""
+    return shutil.which("bwrap") is not None and not sandbox._bwrap_problem()
 
 
 # Limits on the whole worker tree need root (cgroups, a uid of its own per worker); unprivileged
@@ -132,7 +139,10 @@ def test_symlink_race_never_reaches_a_root_only_file(tmp_path, root_only_file):
     """
     victim = "def work(n):\n    print('victim output ' * 3)\n    return n * 2\n"
     with session(attacker) as bad:
-        assert call(bad, "compilers").value == [None, None, False, False]  # no compiler inside
+        compilers = call(bad, "compilers")
+        # Sealed, no compiler is inside; the fallback shows /usr (threat model: "what a submission
+        # can still do"), and the pipes below hold in both.
+        assert compilers.ok and (compilers.value == [None, None, False, False] or not SEALED), compilers
         assert call(bad, "attack").ok
         # Peers start and print while the swaps run: each gets its own output, nothing more.
         for n in range(4):
@@ -177,8 +187,8 @@ def test_worker_sees_neither_the_course_nor_the_seed(tmp_path):
     seen, argv0, top = result.value
     if SEALED:
         assert seen == [] and str(ROOT) not in argv0 and not {"home", "usr", "var", "work"} & set(top)
-    else:  # the fallback hides the repository and the homes; a root-only seed stays unreadable
-        assert all(str(ROOT) not in path and path != str(seed) for path, _ in seen), seen
+    else:  # the fallback covers the repository, the homes and the venv with empty folders
+        assert all(isinstance(found, list) and found == [] for _, found in seen), seen
 
 
 def test_two_workers_cannot_reach_each_other(tmp_path):
@@ -604,7 +614,7 @@ def test_worker_tmp_is_private_and_empty_wherever_the_checkout_lies(place, tmp_p
         shutil.rmtree(base, ignore_errors=True)  # the mount points only: the binds ended with it
     assert done.returncode == 0 and "SEEN" in done.stdout, done.stderr[-3000:]
     seen = json.loads(done.stdout.split("SEEN", 1)[1])
-    assert "unshare" in seen and (set(seen) == {"bwrap", "unshare"}) == SEALED
+    assert "unshare" in seen and (set(seen) == {"bwrap", "unshare"}) == bwrap_works()
     for mode, (used, status, error, value) in seen.items():
         assert used == mode and status == "ok", (mode, error)
         listed, read = value
@@ -668,6 +678,100 @@ def test_interpreter_files_under_tmp_are_bound_back_read_only(mode, monkeypatch)
     found, tmp, beside = result.value
     assert found[0] == "a library the interpreter loads\n" and found[1:] == ["FileNotFoundError", "OSError"]
     assert tmp == [folder.name] and beside == [library.name]
+
+
+# An interpreter in a home no other uid may enter (/root/.pyenv, ~/.local/share/uv): the worker,
+# with its uid dropped, must still import the whole standard library and see nothing else of
+# that home. Each run below puts the real interpreter's prefix there (a bind mount in a private
+# mount namespace of its own), beside the home's own files, and grades from that interpreter.
+CLOSED_HOME_IMPORTS = """
+import shutil, subprocess, unittest
+import numpy.testing
+
+def imports():
+    numpy.testing.assert_allclose([1.0, 2.0], [1.0, 2.0])
+    lazy = [__import__(name).__name__ for name in ('pkgutil', 'runpy', 'tempfile', 'pprint')]
+    return [shutil.__name__, subprocess.__name__, unittest.__name__, numpy.testing.__name__, *lazy]
+"""
+
+GRADER_IN_CLOSED_HOME = """
+import json, os, sys
+sys.path.insert(0, os.getcwd())
+from volvis_edu.grading import sandbox
+from volvis_edu.grading.sandbox import Limits, Session
+folders, markers, cells = json.loads(sys.argv[1])
+seen = {"exe": sandbox._python_exe()}
+for mode in ("bwrap", "unshare"):
+    os.environ[sandbox.SANDBOX_ENV] = mode
+    sandbox.sandbox_mode.cache_clear()
+    if mode == "bwrap" and sandbox.sandbox_mode()[0] != "bwrap":
+        continue  # no bubblewrap on this machine: the fallback is the one to check
+    with Session(list(enumerate(cells)), limits=Limits(call_timeout=20.0, startup_timeout=60.0)) as s:
+        imported = s.call("imports")
+        looked = s.call("look", (folders, markers))
+        errors = [r.error for r in s.cell_reports if r.error]
+        seen[mode] = [s.protections.mode, s.protections.uid_dropped, errors,
+                      [imported.status, imported.error, imported.value],
+                      [looked.status, looked.error, looked.value]]
+print("SEEN" + json.dumps(seen))
+"""
+
+
+@needs_root  # bind mounts in a mount namespace of its own, and a uid to drop to
+def test_interpreter_in_a_closed_home_imports_everything_and_shows_nothing_else(tmp_path):
+    if not shutil.which("unshare") or not sandbox.isolation_prefix()[0]:
+        pytest.skip("no mount namespaces on this machine: the fallback runs unisolated, as it reports")
+    import numpy
+
+    prefix = Path(sys.base_prefix).resolve()
+    exe = Path(sandbox._python_exe())
+    home = Path("/mnt") / f"volvis-home-{os.getpid()}"  # /mnt is a fresh tmpfs in that namespace
+    at = home / ".pyenv" / "versions" / prefix.name
+    python = at / exe.relative_to(prefix)
+    stdlib = Path(os.__file__).resolve().parent
+    secret = f"home-secret-{os.getpid()}"
+    seed = tmp_path / "seed.txt"
+    seed.write_text(secret)
+    seed.chmod(0o600)
+    grader_tmp = home / "grader-tmp"
+    markers = [str(home / ".marker"), str(home / "project" / "answers.py"), str(grader_tmp / "marker")]
+    markers += [str(seed), str(ROOT / "tests" / "graders" / "test_lesson00.py")]
+    markers += [str(next(iter(sorted((ROOT / "solutions").glob("00_*.ipynb")))))]
+    folders = [str(home), str(at), str(at / "bin"), str(at / stdlib.relative_to(prefix) / "site-packages")]
+    folders += [str(home / "project"), str(grader_tmp), str(ROOT / "solutions"), str(ROOT / "tests")]
+    arguments = json.dumps([folders, markers, [CLOSED_HOME_IMPORTS, textwrap.dedent(WORKER_LOOKS)]])
+    site = Path(numpy.__file__).resolve().parent.parent  # the grader's own packages, as PYTHONPATH
+    script = (
+        'mkdir -p "$2" && mount --bind "$1" "$2" && mount -t tmpfs -o mode=0755 tmpfs /mnt && '
+        'mkdir -p "$3" "$4/project" "$4/grader-tmp" && mount --bind "$2" "$3" && chmod 0700 "$4" && '
+        f'for m in {" ".join(markers[:3])}; do echo {secret} > "$m" && chmod 0644 "$m"; done && '
+        'cd "$5" && TMPDIR="$4/grader-tmp" PYTHONPATH="$6" exec "$7" -c "$8" "$9"'
+    )
+    done = subprocess.run(
+        ["unshare", "--mount", "--propagation", "private", "/bin/sh", "-c", script, "sh",
+         str(prefix), str(tmp_path / "prefix"), str(at), str(home), str(ROOT), str(site), str(python),
+         GRADER_IN_CLOSED_HOME, arguments],
+        capture_output=True, text=True, timeout=300,
+    )  # fmt: skip
+    assert done.returncode == 0 and "SEEN" in done.stdout, done.stderr[-3000:]
+    seen = json.loads(done.stdout.split("SEEN", 1)[1])
+    assert seen.pop("exe") == str(python)  # the grader ran the interpreter in the closed home
+    assert "unshare" in seen and (set(seen) == {"bwrap", "unshare"}) == bwrap_works()
+    for mode, (used, dropped, errors, imported, looked) in seen.items():
+        assert used == mode and dropped and errors == [], (mode, errors)
+        assert imported == ["ok", "", ["shutil", "subprocess", "unittest", "numpy.testing",
+                                       "pkgutil", "runpy", "tempfile", "pprint"]], (mode, imported)  # fmt: skip
+        status, error, (listed, read) = looked
+        assert status == "ok" and read == [], (mode, error, read)  # no marker, no seed, no course file
+        # The home shows the way to the interpreter and nothing else; its prefix only the
+        # interpreter's own binary and libraries, its site-packages nothing.
+        assert listed[str(home)] == [".pyenv"], (mode, listed)
+        assert set(listed[str(at)]) <= {"bin", "lib"} and listed[str(at / "bin")] == [exe.name], (
+            mode,
+            listed,
+        )
+        for empty in folders[3:]:
+            assert listed[empty] in ([], "FileNotFoundError", "PermissionError"), (mode, empty, listed)
 
 
 # -- a real batch: two students graded at once ------------------------------------------------

@@ -665,15 +665,14 @@ def _under(path: str, folder: str) -> bool:
     return path == folder or path.startswith(folder.rstrip("/") + "/")
 
 
-def _fallback_hidden(keep: list[str]) -> list[str]:
+def _fallback_hidden(keep: list[str], fresh: tuple[str, ...]) -> list[str]:
     """Folders and files to cover in the fallback's mount namespace: the repository, the homes,
     the usual data folders and the grader's temporary folder, except the paths the worker runs
     on (and the folders leading to them, whose other entries are covered one by one). The
-    folders that get a fresh tmpfs anyway (:data:`_PRIVATE_TMP`, ``/opt``) are not listed."""
+    folders that get a fresh tmpfs anyway (``fresh``) are not listed."""
     from .._paths import repo_root
 
     keep = [os.path.realpath(k) for k in keep]
-    fresh = (*_PRIVATE_TMP, _SITE_ROOT)
     roots = [str(repo_root()), "/home", "/root", "/srv", "/mnt", "/media", "/run", tempfile.gettempdir()]
     hidden: list[str] = []
 
@@ -698,6 +697,33 @@ def _fallback_hidden(keep: list[str]) -> list[str]:
     return hidden
 
 
+def _veiled_folders(paths: list[str], fresh: tuple[str, ...]) -> list[str]:
+    """The first folder on the way to each of ``paths`` that other uids may not enter.
+
+    A Python installed under a 0700 home (``/root/.pyenv``, ``~/.local/share/uv``) is out of
+    reach of the worker once it drops its uid, and so is every module it imports lazily. The
+    fallback covers each such folder with a fresh tmpfs (mode 0755) into which only the
+    interpreter's own files are bound back, read-only: the worker can reach them and nothing
+    else of that folder. Folders under ``fresh`` get a tmpfs of their own anyway.
+    """
+    veils: list[str] = []
+    for path in paths:
+        parts = path.strip("/").split("/")[:-1]
+        for depth in range(1, len(parts) + 1):
+            folder = "/" + "/".join(parts[:depth])
+            if any(_under(folder, f) for f in fresh):
+                break
+            try:
+                mode = os.stat(folder).st_mode
+            except OSError:
+                break
+            if not mode & stat.S_IXOTH:
+                veils.append(folder)
+                break
+    veils = list(dict.fromkeys(veils))
+    return [v for v in veils if not any(o != v and _under(v, o) for o in veils)]
+
+
 @lru_cache(maxsize=4)
 def _fallback_mounts(tmpfs_bytes: int) -> dict:
     """What the fallback worker mounts in its own mount namespace before dropping its uid.
@@ -705,8 +731,10 @@ def _fallback_mounts(tmpfs_bytes: int) -> dict:
     The shared temporary folders always get a fresh tmpfs, wherever the checkout, the venv or
     the grader's temporary folder lie; NumPy is bound read-only under :data:`SEALED_SITE` in a
     fresh read-only ``/opt`` and imported from there (as in the sealed mode), so a venv under
-    ``/tmp`` leaves nothing of it in the worker's ``/tmp``. Only an interpreter installed under
-    one of those folders is bound back read-only at its own path ("rebind").
+    ``/tmp`` leaves nothing of it in the worker's ``/tmp``. A folder on the way to the
+    interpreter that other uids may not enter (a 0700 home) gets a fresh read-only tmpfs too
+    ("veil", see :func:`_veiled_folders`). Only the interpreter's files under one of those
+    folders are bound back read-only at their own paths ("rebind").
     """
     exe = _python_exe()
     stdlib = os.path.dirname(os.path.realpath(os.__file__))
@@ -718,16 +746,23 @@ def _fallback_mounts(tmpfs_bytes: int) -> dict:
         keep += packages.values()
         packages = {}
     real = list(dict.fromkeys(os.path.realpath(k) for k in keep if os.path.exists(k)))
-    fresh = (*_PRIVATE_TMP, _SITE_ROOT)
+    veil = _veiled_folders(real, (*_PRIVATE_TMP, _SITE_ROOT))
+    fresh = (*_PRIVATE_TMP, _SITE_ROOT, *veil)
     rebind = [k for k in real if any(_under(k, f) for f in fresh)]
     rebind = [k for k in rebind if not any(o != k and _under(k, o) for o in rebind)]
+    hide = _fallback_hidden(keep, fresh)
+    if site_root is not None:
+        # As in bubblewrap: the interpreter's own site-packages (a peer library installed there,
+        # a copy of the course) is none of the worker's; NumPy comes from the site under /opt.
+        hide += [p for m in ("site-packages", "dist-packages") if os.path.isdir(p := os.path.join(stdlib, m))]
     return {
         "tmpfs": [t for t in _PRIVATE_TMP if os.path.isdir(t)],
         "size": tmpfs_bytes,
         "site_root": site_root,
         "site": packages,
+        "veil": veil,
         "rebind": rebind,
-        "hide": _fallback_hidden(keep),
+        "hide": hide,
     }
 
 

@@ -26,17 +26,6 @@ import signal
 import sys
 import traceback
 
-# Standard-library modules a submission may reasonably use. Unsealed, a worker that drops to
-# an unprivileged uid may lose read access to the interpreter's own files (e.g. a Python
-# installed under /root), so these are imported before the drop. Sealed, the standard library
-# is mounted readable and nothing is preloaded (start-up stays lean).
-PRELOAD = (
-    "math cmath heapq bisect itertools functools collections collections.abc dataclasses typing "
-    "operator statistics random time copy numbers fractions decimal array struct re string "
-    "textwrap enum abc warnings contextlib queue threading socket glob fnmatch pathlib json io"
-).split()
-
-
 BLOCKED_MESSAGE = (
     "{what} is blocked while grading: this exercise asks you to write the algorithm yourself, so "
     "the course's reference library and the peer libraries that implement it (scikit-image, VTK, "
@@ -307,12 +296,14 @@ def open_descriptors():
 def seal_mounts(spec):
     """The fallback's own sealing, in its private mount namespace, while still root there.
 
-    In this order: a fresh sized tmpfs on each shared temporary folder and a fresh one on the
-    site root (``/opt``); the allowed packages bound read-only under the site, and the
-    interpreter's own files that lay under one of those folders bound back read-only at their
-    paths, both from descriptors opened before anything was covered; the site root made
-    read-only; then empty read-only tmpfs over the folders the grader named (the repository,
-    homes), ``/dev/null`` over such files. Returns whether everything held."""
+    In this order: a fresh sized tmpfs on each shared temporary folder, and a fresh one (mode
+    0755) on the site root (``/opt``) and on each folder on the way to the interpreter that
+    other uids may not enter (a 0700 home: the "veil"); the allowed packages bound read-only
+    under the site, and the interpreter's own files that lay under one of those folders bound
+    back read-only at their paths, both from descriptors opened before anything was covered;
+    the site root and the veils made read-only; then empty read-only tmpfs over the folders
+    the grader named (the repository, homes), ``/dev/null`` over such files. Returns whether
+    everything held."""
     import ctypes
 
     libc = ctypes.CDLL(None, use_errno=True)
@@ -342,6 +333,8 @@ def seal_mounts(spec):
     done = True
     size = int(spec.get("size", 64 << 20))
     site_root = spec.get("site_root")
+    # Fresh, then read-only once the binds are in: only what is bound there can be reached.
+    covers = ([site_root] if site_root else []) + [v for v in spec.get("veil", []) if isinstance(v, str)]
     wanted = [(dest, src) for dest, src in spec.get("site", {}).items()] if site_root else []
     wanted += [(path, path) for path in spec.get("rebind", [])]
     opened = []
@@ -356,9 +349,9 @@ def seal_mounts(spec):
                 mount("tmpfs", target, b"tmpfs", ms_nosuid | ms_nodev, f"size={size},mode=1777".encode())
             except OSError:
                 done = False
-        if site_root:
+        for cover in covers:
             try:
-                mount("tmpfs", site_root, b"tmpfs", ms_nosuid | ms_nodev, b"size=1048576,mode=0755")
+                mount("tmpfs", cover, b"tmpfs", ms_nosuid | ms_nodev, b"size=1048576,mode=0755")
             except OSError:
                 done = False
         for dest, fd, is_dir in opened:
@@ -366,9 +359,9 @@ def seal_mounts(spec):
                 bind_read_only(fd, dest, is_dir)
             except OSError:
                 done = False
-        if site_root:
+        for cover in covers:
             try:
-                mount(None, site_root, None, ms_remount | ms_rdonly | ms_nosuid | ms_nodev, None)
+                mount(None, cover, None, ms_remount | ms_rdonly | ms_nosuid | ms_nodev, None)
             except OSError:
                 done = False
     finally:
@@ -457,18 +450,9 @@ def main():
         # Before NumPy is imported: the fallback binds it where sys_path below points.
         hidden = seal_mounts(init["mounts"])
     sys.path[:0] = [p for p in init.get("sys_path", []) if isinstance(p, str)]
+    # Nothing else is preloaded: in both sealing modes the whole standard library and NumPy stay
+    # readable after the uid drop (the fallback's veil binds them back out of a 0700 home).
     import numpy  # noqa: F401
-
-    if not sealed:
-        # Unsealed, the interpreter's own files may become unreadable once the uid is dropped
-        # (a Python installed under /root): import what a submission may use while we still can.
-        for name in PRELOAD:
-            try:
-                __import__(name)
-            except ImportError:
-                pass
-        for sub in ("numpy.linalg", "numpy.fft", "numpy.random"):
-            __import__(sub)
 
     apply_limits(limits)
     if uid is not None and not dropped and os.getuid() == 0:
