@@ -717,6 +717,24 @@ print("SEEN" + json.dumps(seen))
 """
 
 
+def test_veil_is_the_first_folder_other_uids_cannot_enter():
+    tmp_path = Path(tempfile.mkdtemp(prefix="volvis-veil-", dir="/tmp"))  # pytest's own base is 0700
+    open_, closed = tmp_path / "open", tmp_path / "open" / "home"
+    inner = closed / ".pyenv" / "closed-too"
+    inner.mkdir(parents=True)
+    (tmp_path / "elsewhere").mkdir()
+    for folder, mode in ((tmp_path, 0o755), (open_, 0o755), (closed, 0o700), (inner, 0o700)):
+        folder.chmod(mode)
+    exe, lib = str(inner / "python"), str(closed / "libpython.so")
+    free = str(tmp_path / "elsewhere" / "python")
+    try:
+        assert sandbox._veiled_folders([exe, lib, free], ()) == [str(closed)]
+        # Under a folder that gets a fresh tmpfs anyway, the rebind takes care of it.
+        assert sandbox._veiled_folders([exe], (str(tmp_path),)) == []
+    finally:
+        shutil.rmtree(tmp_path)
+
+
 @needs_root  # bind mounts in a mount namespace of its own, and a uid to drop to
 def test_interpreter_in_a_closed_home_imports_everything_and_shows_nothing_else(tmp_path):
     if not shutil.which("unshare") or not sandbox.isolation_prefix()[0]:

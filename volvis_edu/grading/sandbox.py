@@ -15,7 +15,9 @@ Modes, best first (``VOLVIS_EDU_SANDBOX`` = ``auto``, ``bwrap``, ``unshare`` or 
     The fallback: own pid, network and mount namespaces, private sized ``/tmp``, ``/var/tmp``
     and ``/dev/shm`` (always: wherever the checkout, the venv or the grader's temporary folder
     lie), NumPy read-only under ``/opt/volvis-worker/site`` as in ``bwrap``, the repository, home
-    folders and the grader's temporary folder hidden, a uid of its own (as root).
+    folders and the grader's temporary folder hidden, a uid of its own (as root). A 0700 home
+    holding the interpreter is replaced by a read-only tmpfs with only the interpreter's files
+    bound back, so the dropped uid imports the whole standard library and nothing else.
 ``none``
     A separate process with rlimits only.
 
@@ -740,6 +742,10 @@ def _fallback_mounts(tmpfs_bytes: int) -> dict:
     stdlib = os.path.dirname(os.path.realpath(os.__file__))
     # The interpreter is running already; its files serve lazy imports of the standard library.
     keep = [exe, stdlib, *(lib for lib, _ in _shared_libraries(exe))]
+    # Beside the standard library on some systems; inside it on most (then it adds nothing).
+    # (A venv's platstdlib names a folder that does not exist: only real ones are kept.)
+    dynload = (os.path.join(b, "lib-dynload") for b in {sysconfig.get_path("platstdlib"), stdlib} if b)
+    keep += [d for d in dynload if os.path.isdir(d)]
     site_root = _SITE_ROOT if os.path.isdir(_SITE_ROOT) else None
     packages = _allowed_package_binds()
     if site_root is None:  # nowhere to put the site: the packages stay readable where they are
