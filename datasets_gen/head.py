@@ -275,6 +275,134 @@ def _f32(values) -> np.ndarray:
     return np.asarray(values, dtype=np.float32)
 
 
+def _smooth_max(a, b, k: float):
+    """Smooth union of two signed distances (positive inside): ``max`` with its crease rounded over ``k`` mm."""
+    if k <= 0:
+        return np.maximum(a, b)
+    k = np.float32(k)
+    h = np.clip(np.float32(0.5) + np.float32(0.5) * (a - b) / k, 0.0, 1.0)
+    return b + (a - b) * h + k * h * (np.float32(1.0) - h)
+
+
+class _Field:
+    """A signed distance (positive inside) sampled on a window of the grid, built up by unions.
+
+    The facial skeleton and the face are soft shapes, not quadrics: each is the smooth union of
+    a few primitives (ellipsoids, capsules, bars swept along a curve), each evaluated only in its
+    own box (plus ``pad`` mm: the reach of the smooth union and of the skin's offset over the
+    bone), so a face costs about one evaluation of the window. Outside every box it is -1000.
+    """
+
+    def __init__(self, grid: _Grid, low, high):
+        self.g = grid
+        self.win = grid.window(low, high)
+        shape = tuple(w.stop - w.start for w in self.win) if self.win is not None else (0, 0, 0)
+        self.d = np.full(shape, -1000.0, dtype=np.float32)
+
+    def _local(self, low, high):
+        sub = self.g.window(low, high)
+        if sub is None or self.win is None:
+            return None, None
+        sub = tuple(
+            slice(max(a.start, w.start), min(a.stop, w.stop)) for a, w in zip(sub, self.win, strict=True)
+        )
+        if any(s.stop <= s.start for s in sub):
+            return None, None
+        local = tuple(slice(s.start - w.start, s.stop - w.start) for s, w in zip(sub, self.win, strict=True))
+        return sub, local
+
+    def add(self, low, high, distance, k: float = 0.0, pad: float = 12.0):
+        """Unite (smoothly over ``k`` mm) ``distance(x, y, z)`` evaluated in the box [low, high] + ``pad``."""
+        sub, local = self._local(np.asarray(low) - pad, np.asarray(high) + pad)
+        if sub is None:
+            return
+        x, y, z = (
+            ax[w].reshape(shape)
+            for ax, w, shape in zip(self.g.axes, sub, ((-1, 1, 1), (1, -1, 1), (1, 1, -1)), strict=True)
+        )
+        self.d[local] = _smooth_max(self.d[local], np.broadcast_to(distance(x, y, z), self.d[local].shape), k)
+
+    def merge(self, other: _Field, k: float = 0.0, offset: float = 0.0):
+        """Unite ``other`` grown by ``offset`` mm (where the windows overlap)."""
+        if other.win is None or self.win is None:
+            return
+        sub = tuple(
+            slice(max(a.start, b.start), min(a.stop, b.stop))
+            for a, b in zip(self.win, other.win, strict=True)
+        )
+        if any(s.stop <= s.start for s in sub):
+            return
+        mine = tuple(slice(s.start - w.start, s.stop - w.start) for s, w in zip(sub, self.win, strict=True))
+        theirs = tuple(
+            slice(s.start - w.start, s.stop - w.start) for s, w in zip(sub, other.win, strict=True)
+        )
+        self.d[mine] = _smooth_max(self.d[mine], other.d[theirs] + np.float32(offset), k)
+
+    def coords(self):
+        """Open coordinate arrays of the window."""
+        return tuple(
+            ax[w].reshape(shape)
+            for ax, w, shape in zip(self.g.axes, self.win, ((-1, 1, 1), (1, -1, 1), (1, 1, -1)), strict=True)
+        )
+
+    def ellipsoid(self, centre, axes, k: float = 0.0, pad: float = 12.0):
+        c, a = _f32(centre), _f32(axes)
+        self.add(c - a, c + a, lambda x, y, z: _ellipsoid_distance(x - c[0], y - c[1], z - c[2], a), k, pad)
+
+    def capsules(self, points, radius: float, k: float = 0.0, pad: float = 12.0):
+        """A tube of ``radius`` mm along the polyline ``points`` (its segments united sharply, then smoothly)."""
+        pts = _f32(points)
+        r = np.float32(radius)
+        part = _Field(self.g, pts.min(axis=0) - r - pad, pts.max(axis=0) + r + pad)
+        for p, q in itertools.pairwise(pts):
+            d = q - p
+            dd = np.float32(max(float(d @ d), 1e-12))
+
+            def distance(x, y, z, p=p, d=d, dd=dd):
+                t = np.clip(((x - p[0]) * d[0] + (y - p[1]) * d[1] + (z - p[2]) * d[2]) / dd, 0.0, 1.0)
+                r2 = (x - p[0] - t * d[0]) ** 2 + (y - p[1] - t * d[1]) ** 2 + (z - p[2] - t * d[2]) ** 2
+                return r - np.sqrt(r2)
+
+            part.add(np.minimum(p, q) - r, np.maximum(p, q) + r, distance, 0.0, pad)
+        self.merge(part, k)
+
+    def bar(self, points, width: float, height: float, k: float = 0.0, pad: float = 12.0):
+        """A bar with a rounded ``2 width x 2 height`` mm section swept along a (not vertical) polyline.
+
+        The section stays upright (``height`` along z) while the path turns in the horizontal
+        plane: a jaw's body, an alveolar ridge, a zygomatic arch.
+        """
+        pts = _f32(points)
+        w, h = np.float32(width), np.float32(height)
+        rr = np.float32(min(width, height))  # a stadium: no flat faces to read as a box
+        reach = _f32([w, w, h])
+        part = _Field(self.g, pts.min(axis=0) - reach - pad, pts.max(axis=0) + reach + pad)
+        for p, q in itertools.pairwise(pts):
+            d = q - p
+            dd = np.float32(max(float(d[0] ** 2 + d[1] ** 2), 1e-12))
+
+            def distance(x, y, z, p=p, d=d, dd=dd):
+                t = np.clip(((x - p[0]) * d[0] + (y - p[1]) * d[1]) / dd, 0.0, 1.0)
+                s = np.sqrt((x - p[0] - t * d[0]) ** 2 + (y - p[1] - t * d[1]) ** 2) - (w - rr)
+                v = np.abs(z - p[2] - t * d[2]) - (h - rr)
+                out = np.sqrt(np.maximum(s, 0.0) ** 2 + np.maximum(v, 0.0) ** 2) + np.minimum(
+                    np.maximum(s, v), 0.0
+                )
+                return rr - out
+
+            part.add(np.minimum(p, q) - reach, np.maximum(p, q) + reach, distance, 0.0, pad)
+        self.merge(part, k)
+
+    def paint(self, code: int, grow: float = 0.0, where=None, cap=None):
+        """Blend ``code`` where the field (grown by ``grow`` mm, cut by ``cap(x, y, z)``) is inside."""
+        if self.win is None:
+            return
+        d = self.d + np.float32(grow)
+        if cap is not None:
+            d = np.minimum(d, cap(*self.coords()))
+        self.g.blend(code, self.win, d, where)
+
+
 def _paint_grid(g: _Grid, seed: int) -> _Grid:
     """Paint the phantom's codes on the grid ``g`` (its axes sorted, not necessarily equally spaced)."""
     rng = np.random.default_rng(seed)
@@ -294,10 +422,101 @@ def _paint_grid(g: _Grid, seed: int) -> _Grid:
         side = np.clip((np.abs(x) - 14.0) / 20.0, 0.0, 1.0)
         return z_base(y) - 15.0 * side * side * (3.0 - 2.0 * side) * np.exp(-(((y - 2.0) / 26.0) ** 2))
 
-    # -- skin, fat, muscle: the cranium, the face, the neck, the nose and the ears --------------
-    face_c, face_a = _f32([0.0, 30.0, -38.0]) * k, _f32([62.0, 68.0, 55.0]) * k
+    # -- the facial skeleton and the face: smooth unions of primitives (see _Field) --------------
+    def K(v):
+        return _f32(v) * k
+
+    not_brain = [S, _L["fat"], _L["air"], _L["csf"]]
+    # The maxilla with the zygomatic bodies, the bridge between the orbits, the alveolar ridge
+    # around the upper teeth and the hard palate: a shell (hollowed below), the skull over its top.
+    maxilla = _Field(g, K([-75.0, -10.0, -72.0]), K([75.0, 106.0, 18.0]))
+    maxilla.ellipsoid(K([0.0, 50.0, -30.0]), K([36.0, 34.0, 16.0]), 6.0, pad=20.0)  # body, under the nose
+    maxilla.ellipsoid(K([0.0, 69.0, -9.0]), K([12.0, 12.0, 13.0]), 5.0, pad=20.0)  # frontal processes
+    for s in (-1, 1):
+        maxilla.ellipsoid(
+            K([s * 45.0, 59.0, -25.0]), K([10.0, 10.0, 10.0]), 7.0, pad=20.0
+        )  # zygomatic bodies
+    jc = K([0.0, 28.0])
+    mid = K([42.0, 55.0])  # the mid-line of both dental arches
+    arch = [(-43.0 * k, 8.0 * k)]
+    arch += [(mid[0] * np.cos(t), jc[1] + mid[1] * np.sin(t)) for t in np.linspace(np.pi, 0.0, 13)]
+    arch += [(43.0 * k, 8.0 * k)]
+    arch = np.array(arch, dtype=np.float32)
+    maxilla.bar(np.column_stack([arch, np.full(len(arch), -43.0 * k)]), 5.5 * k, 7.0 * k, 4.0, pad=20.0)
+    maxilla.add(
+        K([-40.0, 10.0, -42.0]),
+        K([40.0, 82.0, -38.0]),
+        lambda x, y, z: np.minimum(
+            np.minimum(_ellipse_distance(x, y - jc[1], K([40.0, 53.0])), 2.0 * k - np.abs(z + 40.0 * k)),
+            y - 10.0 * k,
+        ),
+        3.0,
+        pad=20.0,
+    )  # the hard palate
+    # The zygomatic arches, from the cheek bones back to the temporal bones in front of the ears.
+    arches = _Field(g, K([-78.0, -22.0, -46.0]), K([78.0, 80.0, 2.0]))
+    for s in (-1, 1):
+        path = K(
+            [[s * 44, 60, -26], [s * 54, 46, -25], [s * 59, 27, -23], [s * 59, 9, -22], [s * 55, -3, -22]]
+        )
+        arches.bar(path, 2.6 * k, 5.0 * k, 0.0, pad=14.0)
+    # The orbital rims around the orbits' openings (the lateral rim set back), the nasal bones.
+    rims = _Field(g, K([-68.0, 45.0, -46.0]), K([68.0, 104.0, 22.0]))
+    t = np.linspace(0.0, 2.0 * np.pi, 19)
+    for s in (-1, 1):
+        loop = np.column_stack(
+            [
+                s * (31.0 + 18.5 * np.cos(t)),
+                70.5 - 7.0 * np.cos(t) + 3.0 * np.sin(t),
+                -12.0 + 15.5 * np.sin(t),
+            ]
+        )
+        rims.capsules(loop * k, 2.7 * k, 3.0, pad=14.0)
+    nasal_bones = [
+        K([[s * 2.5, 79.0, -1.0], [s * 4.5, 87.0, -10.0], [s * 6.0, 90.0, -16.0]]) for s in (-1, 1)
+    ]
+    for bone in nasal_bones:
+        rims.capsules(bone, 2.4 * k, 2.0, pad=14.0)
+    # The mandible: a body swept along the lower arch with the chin in front, the angles, the
+    # rami rising to the condyles (the temporomandibular joints) and the coronoid processes.
+    mandible = _Field(g, K([-76.0, -36.0, -108.0]), K([76.0, 110.0, -4.0]))
+    mandible.bar(np.column_stack([arch, np.full(len(arch), -73.0 * k)]), 5.5 * k, 11.0 * k, 0.0, pad=16.0)
+    mandible.ellipsoid(K([0.0, 84.0, -81.0]), K([15.0, 7.0, 7.0]), 4.0, pad=16.0)  # the chin
+    for s in (-1, 1):
+
+        def ramus(x, y, z, s=s):
+            # A flat lens 8 mm thick, leaning back, flaring out toward the top.
+            xc = s * (46.5 + 0.1 * (z / k + 80.0)) * k
+            v = y + (1.0 + 0.2 * (z / k + 50.0)) * k
+            return _ellipsoid_distance(x - xc, v, z + 52.0 * k, K([4.0, 10.0, 28.0]))
+
+        mandible.add(
+            K([s * 47.0 - 6.0, -20.0, -82.0]), K([s * 47.0 + 6.0, 16.0, -20.0]), ramus, 4.0, pad=16.0
+        )
+        mandible.ellipsoid(K([s * 52.0, -6.0, -25.0]), K([9.0, 5.0, 5.0]), 3.0, pad=16.0)  # condyle
+        mandible.ellipsoid(K([s * 47.0, 13.0, -36.0]), K([3.0, 5.0, 11.0]), 3.0, pad=16.0)  # coronoid process
+    # The face: soft tissue over the bones (thickest over the cheeks and the mouth) with the
+    # nose, the lips, the eyelids and the chin.
+    face = _Field(g, K([-80.0, -40.0, -108.0]), K([80.0, 118.0, 14.0]))
+    face.merge(maxilla, 8.0, offset=9.0 * k)
+    face.merge(arches, 8.0, offset=6.0 * k)
+    face.merge(rims, 6.0, offset=4.5 * k)
+    face.merge(mandible, 8.0, offset=7.5 * k)
+    face.ellipsoid(K([0.0, 35.0, -50.0]), K([48.0, 50.0, 36.0]), 8.0)  # mouth and tongue
+    for s in (-1, 1):
+        face.ellipsoid(K([s * 38.0, 46.0, -42.0]), K([21.0, 32.0, 25.0]), 10.0)  # cheeks
+        face.ellipsoid(K([s * 45.0, 8.0, -52.0]), K([10.0, 22.0, 27.0]), 10.0)  # masseters
+        face.ellipsoid(K([s * 31.0, 63.0, -12.0]), K([16.0, 17.0, 13.0]), 6.0)  # eyelids
+    face.ellipsoid(K([0.0, 38.0, -84.0]), K([38.0, 44.0, 14.0]), 10.0)  # under the chin
+    face.ellipsoid(K([0.0, 88.0, -50.0]), K([19.0, 8.0, 5.5]), 4.0)  # upper lip
+    face.ellipsoid(K([0.0, 87.0, -60.5]), K([17.0, 8.0, 5.0]), 4.0)  # lower lip
+    face.capsules(
+        K([[0.0, 86.0, -4.0], [0.0, 96.0, -22.0], [0.0, 100.0, -31.0]]), 6.5 * k, 5.0
+    )  # nasal dorsum
+    face.ellipsoid(K([0.0, 99.0, -34.0]), K([9.0, 9.0, 7.0]), 4.0)  # nasal tip
+    for s in (-1, 1):
+        face.ellipsoid(K([s * 11.0, 91.0, -35.0]), K([6.0, 8.0, 6.0]), 3.0)  # the wings of the nose
     neck_c, neck_r = _f32([0.0, -12.0]) * k, _f32([52.0, 56.0]) * k
-    ears = [(s * 73.0 * k, -6.0 * k, 2.0 * k) for s in (-1, 1)]
 
     def neck(grow):
         r = neck_r + grow
@@ -309,32 +528,32 @@ def _paint_grid(g: _Grid, seed: int) -> _Grid:
         hi = (neck_c[0] + r[0], neck_c[1] + r[1], -30.0 * k)
         return lo, hi, distance
 
+    # -- skin, fat, muscle: the cranium, the face, the neck, the ears --------------------------
     for code, grow in ((S, 0.0), (_L["fat"], -4.0), (S, -7.0)):
         _ellipsoid(g, code, cc, skin_axes + grow)
-        _ellipsoid(g, code, face_c, face_a + grow)
+        face.paint(code, grow)
         g.paint(code, *neck(grow))
-        if grow == 0.0:
-            _ellipsoid(g, code, _f32([0.0, 90.0, -18.0]) * k, _f32([11.0, 16.0, 24.0]) * k)  # nose
-            _ellipsoid(g, code, _f32([0.0, 98.0, -36.0]) * k, _f32([13.0, 10.0, 7.0]) * k)  # nose tip
-            for e in ears:
-                _ellipsoid(g, code, e, _f32([8.0, 18.0, 27.0]) * k)
+    for s in (-1, 1):
+        # An ear: a thin shell leaning out at the back, its rim (the helix) rolled, a lobe below.
+        _ellipsoid(g, S, K([s * 71.0, -10.0, -14.0]), K([4.5, 15.0, 27.0]), rotate_z=s * 20.0)
+        ang = np.linspace(-0.2 * np.pi, 1.3 * np.pi, 12)
+        helix = np.column_stack(
+            [
+                np.full_like(ang, 0.0),
+                14.0 * np.cos(ang + 0.5 * np.pi) - 10.0,
+                26.0 * np.sin(ang + 0.5 * np.pi) - 12.0,
+            ]
+        )
+        helix[:, 0] = s * (71.0 - 0.36 * (helix[:, 1] + 10.0))
+        _tube(g, S, helix * k, 2.6 * k)
+        _ellipsoid(g, S, K([s * 71.0, -6.0, -39.0]), K([4.0, 7.0, 7.0]))  # lobe
 
-    # -- the facial skeleton: a bony shell below the anterior skull base (the skull paints over it) --
-    fc, fa = _f32([0.0, 45.0, -22.0]) * k, _f32([52.0, 47.0, 40.0]) * k
-    palate = -44.0 * k
+    # -- the facial skeleton: the shell below the anterior skull base (the skull paints over it) --
+    def below_skull_base(x, y, z):
+        return z_base(y) - 2.0 - z
 
-    def face_solid(grow):
-        def distance(x, y, z):
-            # The maxilla narrows toward the teeth: x is widened (the face narrowed) below the orbits.
-            taper = 1.0 + 0.2 * np.clip((-12.0 * k - z) / (-12.0 * k - palate), 0.0, 1.0)
-            d = _ellipsoid_distance((x - fc[0]) * taper, y - fc[1], z - fc[2], fa + grow) / taper
-            return np.minimum(np.minimum(d, z_base(y) - 2.0 + grow - z), z - palate + grow)
-
-        return distance
-
-    not_brain = [S, _L["fat"], _L["air"], _L["csf"]]
-    g.paint(_L["cortical_bone"], fc - fa, fc + fa, face_solid(0.0), where=not_brain)
-    g.paint(S, fc - fa, fc + fa, face_solid(-3.5), where=[_L["cortical_bone"]])
+    maxilla.paint(_L["cortical_bone"], where=not_brain, cap=below_skull_base)
+    maxilla.paint(S, -3.5 * k, where=[_L["cortical_bone"]], cap=below_skull_base)
     # -- the skull: a shell with seeded thickness, tables of cortical bone around the diploe -----
     coef = _f32(rng.normal(0.0, 0.6, size=3))
 
@@ -411,15 +630,8 @@ def _paint_grid(g: _Grid, seed: int) -> _Grid:
     _ellipsoid(g, _L["csf"], _f32([0.0, -2.0, 14.0]) * k, _f32([2.0, 13.0, 8.0]) * k, where=brainish)
     _ellipsoid(g, _L["csf"], _f32([0.0, -42.0, -12.0]) * k, _f32([5.0, 4.0, 7.0]) * k, where=brainish)
 
-    # Cheek bones (zygomatic arches) toward the ears.
-    for s in (-1, 1):
-        _tube(
-            g,
-            _L["cortical_bone"],
-            _f32([[s * 40, 55, -12], [s * 58, 30, -14], [s * 64, 5, -12]]) * k,
-            3.5 * k,
-            where=not_brain,
-        )
+    # The zygomatic arches, over what the skull left of the soft tissue at their level.
+    arches.paint(_L["cortical_bone"], where=not_brain)
     # Sinuses and the nasal cavity (air), the septum (bone) in the middle.
     for s in (-1, 1):
         _ellipsoid(g, _L["air"], _f32([s * 24.0, 52.0, -28.0]) * k, _f32([13.0, 17.0, 13.0]) * k)
@@ -437,7 +649,7 @@ def _paint_grid(g: _Grid, seed: int) -> _Grid:
         g, _L["air"], _f32([0.0, 20.0, -18.0]) * k, _f32([9.0, 8.0, 5.0]) * k, where=[S, _L["cortical_bone"]]
     )
     # Nostrils: the nasal cavity opens under the nose.
-    _ellipsoid(g, _L["air"], _f32([0.0, 92.0, -34.0]) * k, _f32([6.0, 9.0, 5.0]) * k, cut=nasal)
+    _ellipsoid(g, _L["air"], _f32([0.0, 92.0, -37.0]) * k, _f32([6.0, 8.0, 7.0]) * k, cut=nasal)
 
     # -- orbits: holes in the facial skeleton, fat around the eyes -----------------------------
     for s in (-1, 1):
@@ -446,6 +658,7 @@ def _paint_grid(g: _Grid, seed: int) -> _Grid:
             _L["fat"],
             _f32([s * 31.0, 60.0, -12.0]) * k,
             _f32([16.0, 26.0, 14.0]) * k,
+            cut=lambda x, y, z: 78.0 * k - y,  # under the eyelids
             where=[S, _L["cortical_bone"], _L["air"]],
         )
         _ellipsoid(g, _L["eye"], _f32([s * 31.0, 64.0, -12.0]) * k, _f32([11.0, 11.0, 11.0]) * k)
@@ -453,35 +666,13 @@ def _paint_grid(g: _Grid, seed: int) -> _Grid:
             g, S, _f32([[s * 31, 54, -12], [s * 18, 30, -6]]) * k, 2.0 * k, where=[_L["fat"]]
         )  # optic nerve
 
+    # The orbital rims and the nasal bones, over the orbits' fat and the nasal cavity's air.
+    rims.paint(_L["cortical_bone"], where=[S, _L["fat"], _L["air"]])
+
     # -- jaw and teeth -----------------------------------------------------------------------------
-    jc = _f32([0.0, 28.0]) * k
-    jaw_out, jaw_in = _f32([47.0, 60.0]) * k, _f32([37.0, 50.0]) * k
-
-    def arch(a_out, a_in, z0, z1, y_min=jc[1]):
-        def distance(x, y, z):
-            d_out = _ellipse_distance(x - jc[0], y - jc[1], a_out)
-            d_in = -_ellipse_distance(x - jc[0], y - jc[1], a_in)
-            return np.minimum(np.minimum(np.minimum(d_out, d_in), y - y_min), np.minimum(z - z0, z1 - z))
-
-        return (-a_out[0], y_min, z0), (a_out[0], jc[1] + a_out[1], z1), distance
-
-    g.paint(_L["cortical_bone"], *arch(jaw_out, jaw_in, -84.0 * k, -64.0 * k))
-    g.paint(_L["cancellous_bone"], *arch(jaw_out - 3.0, jaw_in + 3.0, -81.0 * k, -67.0 * k))
-    for s in (-1, 1):  # the rami, up toward the ears
-        _tube(
-            g,
-            _L["cortical_bone"],
-            _f32([[s * 42, 28, -76], [s * 48, 0, -70], [s * 52, -8, -30]]) * k,
-            5.0 * k,
-        )
-        _tube(
-            g,
-            _L["cancellous_bone"],
-            _f32([[s * 42, 28, -76], [s * 48, 0, -70], [s * 52, -8, -33]]) * k,
-            2.5 * k,
-        )
+    mandible.paint(_L["cortical_bone"])
+    mandible.paint(_L["cancellous_bone"], -2.5 * k, where=[_L["cortical_bone"]])
     # Teeth along the arches: dentin with an enamel cap facing the bite.
-    mid = (jaw_out + jaw_in) / 2.0
     n_teeth = 14
     for angle in np.linspace(np.deg2rad(8.0), np.deg2rad(172.0), n_teeth):
         tx, ty = jc[0] + mid[0] * np.cos(angle), jc[1] + mid[1] * np.sin(angle)

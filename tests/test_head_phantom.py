@@ -212,6 +212,29 @@ def test_teeth_and_jaw(labels, sharp):
     assert _centroid(lab == L["teeth"])[2] < eye_z
 
 
+def test_skin_covers_the_face_and_the_skeleton(labels):
+    # Seen from the front and from either side, every ray that meets the head meets skin (soft
+    # tissue) first: no bone, tooth or eye pokes through the face, and the face is not a block
+    # (the nose is the frontmost skin, in front of the eyes, the lips and the chin).
+    lab = labels.data
+    for axis, flip in ((1, True), (0, False), (0, True)):
+        rays = np.moveaxis(lab, axis, -1)
+        rays = rays[..., ::-1] if flip else rays
+        hit = rays != L["air"]
+        first = np.take_along_axis(rays, hit.argmax(axis=-1)[..., None], axis=-1)[..., 0]
+        met = first[hit.any(axis=-1)]
+        assert np.isin(met, (L["soft_tissue"], L["fat"])).all(), (axis, flip, np.unique(met))
+    head = lab != L["air"]
+    front = np.where(head.any(axis=1), head.shape[1] - 1 - np.argmax(head[:, ::-1, :], axis=1), -1)
+    mid = front[lab.shape[0] // 2]  # the profile: frontmost skin (y index) per height
+    z_tip = int(np.argmax(mid))
+    z_eye = round(float(_centroid(lab == L["eye"])[2]))
+    z_teeth = round(float(_centroid(lab == L["teeth"])[2]))
+    assert z_teeth < z_tip < z_eye
+    assert (mid[z_tip] - mid[z_eye]) * labels.spacing[1] > 10  # the nose stands out of the face
+    assert (mid[z_tip] - mid[z_teeth]) * labels.spacing[1] > 5  # ... and in front of the lips
+
+
 def test_vessels_carry_contrast_inside_the_skull(labels):
     lab = labels.data
     cavity = _cranial_cavity(lab)
