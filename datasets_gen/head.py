@@ -429,25 +429,30 @@ def _paint_grid(g: _Grid, seed: int) -> _Grid:
     not_brain = [S, _L["fat"], _L["air"], _L["csf"]]
     # The maxilla with the zygomatic bodies, the bridge between the orbits, the alveolar ridge
     # around the upper teeth and the hard palate: a shell (hollowed below), the skull over its top.
-    maxilla = _Field(g, K([-75.0, -10.0, -72.0]), K([75.0, 106.0, 18.0]))
-    maxilla.ellipsoid(K([0.0, 50.0, -30.0]), K([36.0, 34.0, 16.0]), 6.0, pad=20.0)  # body, under the nose
+    maxilla = _Field(g, K([-75.0, -10.0, -72.0]), K([75.0, 106.0, 30.0]))
+    body_c, body_a = K([0.0, 51.0, -29.0]), K([35.0, 33.0, 16.0])
+
+    def maxillary_body(x, y, z):
+        # Narrowing toward the alveolar ridge: x widened (the bone narrowed) below the cheek bones.
+        taper = 1.0 + 0.35 * np.clip((-24.0 * k - z) / (20.0 * k), 0.0, 1.0)
+        return _ellipsoid_distance(x * taper, y - body_c[1], z - body_c[2], body_a) / taper
+
+    maxilla.add(body_c - body_a, body_c + body_a, maxillary_body, 6.0, pad=20.0)  # under the nose
     maxilla.ellipsoid(K([0.0, 69.0, -9.0]), K([12.0, 12.0, 13.0]), 5.0, pad=20.0)  # frontal processes
     for s in (-1, 1):
-        maxilla.ellipsoid(
-            K([s * 45.0, 59.0, -25.0]), K([10.0, 10.0, 10.0]), 7.0, pad=20.0
-        )  # zygomatic bodies
+        maxilla.ellipsoid(K([s * 46.0, 58.0, -25.0]), K([9.0, 7.0, 10.0]), 8.0, pad=20.0)  # zygomatic bodies
     jc = K([0.0, 28.0])
-    mid = K([42.0, 55.0])  # the mid-line of both dental arches
-    arch = [(-43.0 * k, 8.0 * k)]
-    arch += [(mid[0] * np.cos(t), jc[1] + mid[1] * np.sin(t)) for t in np.linspace(np.pi, 0.0, 13)]
-    arch += [(43.0 * k, 8.0 * k)]
-    arch = np.array(arch, dtype=np.float32)
-    maxilla.bar(np.column_stack([arch, np.full(len(arch), -43.0 * k)]), 5.5 * k, 7.0 * k, 4.0, pad=20.0)
+    mid = K([40.0, 53.0])  # the mid-line of both dental arches
+    curve = [(mid[0] * np.cos(t), jc[1] + mid[1] * np.sin(t)) for t in np.linspace(np.pi, 0.0, 13)]
+    # The upper arch ends at the maxillary tuberosities, the lower flares out to the jaw's angles.
+    upper = np.array([(-37.0 * k, 16.0 * k), *curve, (37.0 * k, 16.0 * k)], dtype=np.float32)
+    lower = np.array([(-45.0 * k, 2.0 * k), *curve, (45.0 * k, 2.0 * k)], dtype=np.float32)
+    maxilla.bar(np.column_stack([upper, np.full(len(upper), -43.0 * k)]), 5.5 * k, 7.0 * k, 4.0, pad=20.0)
     maxilla.add(
         K([-40.0, 10.0, -42.0]),
         K([40.0, 82.0, -38.0]),
         lambda x, y, z: np.minimum(
-            np.minimum(_ellipse_distance(x, y - jc[1], K([40.0, 53.0])), 2.0 * k - np.abs(z + 40.0 * k)),
+            np.minimum(_ellipse_distance(x, y - jc[1], K([34.0, 49.0])), 2.0 * k - np.abs(z + 40.0 * k)),
             y - 10.0 * k,
         ),
         3.0,
@@ -460,6 +465,7 @@ def _paint_grid(g: _Grid, seed: int) -> _Grid:
             [[s * 44, 60, -26], [s * 54, 46, -25], [s * 59, 27, -23], [s * 59, 9, -22], [s * 55, -3, -22]]
         )
         arches.bar(path, 2.6 * k, 5.0 * k, 0.0, pad=14.0)
+    maxilla.merge(arches, 5.0)  # the arches grow out of the cheek bones
     # The orbital rims around the orbits' openings (the lateral rim set back), the nasal bones.
     rims = _Field(g, K([-68.0, 45.0, -46.0]), K([68.0, 104.0, 22.0]))
     t = np.linspace(0.0, 2.0 * np.pi, 19)
@@ -471,7 +477,7 @@ def _paint_grid(g: _Grid, seed: int) -> _Grid:
                 -12.0 + 15.5 * np.sin(t),
             ]
         )
-        rims.capsules(loop * k, 2.7 * k, 3.0, pad=14.0)
+        rims.capsules(loop * k, 2.4 * k, 4.0, pad=14.0)
     nasal_bones = [
         K([[s * 2.5, 79.0, -1.0], [s * 4.5, 87.0, -10.0], [s * 6.0, 90.0, -16.0]]) for s in (-1, 1)
     ]
@@ -480,8 +486,8 @@ def _paint_grid(g: _Grid, seed: int) -> _Grid:
     # The mandible: a body swept along the lower arch with the chin in front, the angles, the
     # rami rising to the condyles (the temporomandibular joints) and the coronoid processes.
     mandible = _Field(g, K([-76.0, -36.0, -108.0]), K([76.0, 110.0, -4.0]))
-    mandible.bar(np.column_stack([arch, np.full(len(arch), -73.0 * k)]), 5.5 * k, 11.0 * k, 0.0, pad=16.0)
-    mandible.ellipsoid(K([0.0, 84.0, -81.0]), K([15.0, 7.0, 7.0]), 4.0, pad=16.0)  # the chin
+    mandible.bar(np.column_stack([lower, np.full(len(lower), -73.0 * k)]), 5.5 * k, 11.0 * k, 0.0, pad=16.0)
+    mandible.ellipsoid(K([0.0, 80.0, -81.0]), K([14.0, 6.5, 7.0]), 5.0, pad=16.0)  # the chin
     for s in (-1, 1):
 
         def ramus(x, y, z, s=s):
@@ -497,9 +503,19 @@ def _paint_grid(g: _Grid, seed: int) -> _Grid:
         mandible.ellipsoid(K([s * 47.0, 13.0, -36.0]), K([3.0, 5.0, 11.0]), 3.0, pad=16.0)  # coronoid process
     # The face: soft tissue over the bones (thickest over the cheeks and the mouth) with the
     # nose, the lips, the eyelids and the chin.
-    face = _Field(g, K([-80.0, -40.0, -108.0]), K([80.0, 118.0, 14.0]))
+    # It takes in the cranium (painting a boundary twice would move its partial volume).
+    face = _Field(
+        g,
+        np.minimum(cc - skin_axes, K([-80.0, -40.0, -108.0])),
+        np.maximum(cc + skin_axes, K([80.0, 118.0, 40.0])),
+    )
+    face.add(
+        cc - skin_axes,
+        cc + skin_axes,
+        lambda x, y, z: _ellipsoid_distance(x - cc[0], y - cc[1], z - cc[2], skin_axes),
+    )
     face.merge(maxilla, 8.0, offset=9.0 * k)
-    face.merge(arches, 8.0, offset=6.0 * k)
+    face.merge(arches, 10.0, offset=4.5 * k)
     face.merge(rims, 6.0, offset=4.5 * k)
     face.merge(mandible, 8.0, offset=7.5 * k)
     face.ellipsoid(K([0.0, 35.0, -50.0]), K([48.0, 50.0, 36.0]), 8.0)  # mouth and tongue
@@ -530,7 +546,6 @@ def _paint_grid(g: _Grid, seed: int) -> _Grid:
 
     # -- skin, fat, muscle: the cranium, the face, the neck, the ears --------------------------
     for code, grow in ((S, 0.0), (_L["fat"], -4.0), (S, -7.0)):
-        _ellipsoid(g, code, cc, skin_axes + grow)
         face.paint(code, grow)
         g.paint(code, *neck(grow))
     for s in (-1, 1):
@@ -634,7 +649,7 @@ def _paint_grid(g: _Grid, seed: int) -> _Grid:
     arches.paint(_L["cortical_bone"], where=not_brain)
     # Sinuses and the nasal cavity (air), the septum (bone) in the middle.
     for s in (-1, 1):
-        _ellipsoid(g, _L["air"], _f32([s * 24.0, 52.0, -28.0]) * k, _f32([13.0, 17.0, 13.0]) * k)
+        _ellipsoid(g, _L["air"], _f32([s * 25.0, 52.0, -28.0]) * k, _f32([12.0, 17.0, 13.0]) * k)
     nasal = lambda x, y, z: np.abs(x) - 1.0  # noqa: E731 - the septum stays
     _ellipsoid(g, _L["air"], _f32([0.0, 62.0, -24.0]) * k, _f32([10.0, 32.0, 17.0]) * k, cut=nasal)
     _ellipsoid(
@@ -649,7 +664,7 @@ def _paint_grid(g: _Grid, seed: int) -> _Grid:
         g, _L["air"], _f32([0.0, 20.0, -18.0]) * k, _f32([9.0, 8.0, 5.0]) * k, where=[S, _L["cortical_bone"]]
     )
     # Nostrils: the nasal cavity opens under the nose.
-    _ellipsoid(g, _L["air"], _f32([0.0, 92.0, -37.0]) * k, _f32([6.0, 8.0, 7.0]) * k, cut=nasal)
+    _ellipsoid(g, _L["air"], _f32([0.0, 93.0, -35.0]) * k, _f32([6.0, 5.0, 7.0]) * k, cut=nasal)
 
     # -- orbits: holes in the facial skeleton, fat around the eyes -----------------------------
     for s in (-1, 1):
