@@ -2,9 +2,12 @@
 
 Run ``python docs/figures/head_pictures.py [--out DIR] [--size N] [--volume N]``: writes
 ``head_mip.png``, ``head_composite.png``, ``head_shaded.png``, ``head_vessels.png``,
-``head_rings.png`` (composite at step 1 voxel, the same with jitter, at step 0.25; shaded) and ``head_before_after.png`` (the old
-ellipsoid phantom with ``ct_example`` next to the new head with ``ct_head``) into DIR (default
-``.cache/pictures``), and prints what each took. About a minute on two cores for 256^3 at 512^2.
+``head_rings.png`` (composite at step 1 voxel, the same with jitter, at step 0.25; shaded),
+``head_before_after.png`` (the old ellipsoid phantom with ``ct_example`` next to the new head with
+``ct_head``) and ``head_faces.png`` (the bone iso-surface at 300 HU above the skin's at -300 HU,
+from the front, at three quarters and from the side, as a student's marching cubes shows them)
+into DIR (default ``.cache/pictures``), and prints what each took. About a minute on two cores
+for 256^3 at 512^2.
 """
 
 from __future__ import annotations
@@ -24,6 +27,32 @@ from volvis_edu.rendering.raycast import prepare
 def _png(image: np.ndarray, path: Path) -> None:
     rgb = np.clip(image[..., :3], 0.0, 1.0)  # premultiplied: over black
     Image.fromarray((rgb * 255 + 0.5).astype(np.uint8)).save(path)
+
+
+def face_views(head, path: Path, size: int) -> None:
+    """Bone (300 HU) and skin (-300 HU) iso-surfaces by our marching cubes, from three sides (pyvista)."""
+    import os
+
+    os.environ.setdefault("VTK_DEFAULT_OPENGL_WINDOW", "vtkEGLRenderWindow")  # headless: no X attempt
+    import pyvista as pv
+
+    from volvis_edu.cubes import marching_cubes
+
+    views = [(0.0, 1.0, 0.0), (0.7, 0.75, 0.05), (1.0, 0.0, 0.0)]  # front, three quarters, side
+    rows = []
+    for iso, colour in ((300.0, "ivory"), (-300.0, "peachpuff")):
+        mesh = marching_cubes(head, iso)
+        faces = np.hstack([np.full((len(mesh.faces), 1), 3), mesh.faces]).ravel()
+        surface = pv.PolyData(np.asarray(mesh.vertices), faces)
+        tiles = []
+        for d in views:
+            plotter = pv.Plotter(off_screen=True, window_size=(size, size))
+            plotter.add_mesh(surface, color=colour, smooth_shading=True, specular=0.2)
+            plotter.camera_position = [tuple(400.0 * np.asarray(d) + (0, 10, -30)), (0, 10, -30), (0, 0, 1)]
+            tiles.append(plotter.screenshot(return_img=True))
+            plotter.close()
+        rows.append(np.concatenate(tiles, axis=1))
+    Image.fromarray(np.concatenate(rows, axis=0)).save(path)
 
 
 def main(argv=None) -> None:
@@ -74,6 +103,11 @@ def main(argv=None) -> None:
         rv, TransferFunction.ct_head(), Camera.fit(head), size=size // 2, unit_distance=1.0, jitter=True
     )
     _png(np.concatenate([before, after], axis=1), out / "head_before_after.png")
+    t = time.perf_counter()
+    face_views(
+        datasets_gen.anatomical_head(size=min(args.volume, 160), seed=0), out / "head_faces.png", size // 2
+    )
+    print(f"head_faces: {time.perf_counter() - t:.1f} s")
     print(f"all: {time.perf_counter() - t0:.1f} s -> {out}")
 
 
