@@ -483,6 +483,13 @@ def _paint_grid(g: _Grid, seed: int) -> _Grid:
     ]
     for bone in nasal_bones:
         rims.capsules(bone, 2.4 * k, 2.0, pad=14.0)
+    for s in (-1, 1):  # the lateral orbital pillars, from the cheek bones up to the frontal bone
+        rims.capsules(
+            K([[s * 46.0, 60.0, -24.0], [s * 49.0, 62.0, -10.0], [s * 45.0, 66.0, 4.0]]),
+            3.5 * k,
+            4.0,
+            pad=14.0,
+        )
     # The mandible: a body swept along the lower arch with the chin in front, the angles, the
     # rami rising to the condyles (the temporomandibular joints) and the coronoid processes.
     mandible = _Field(g, K([-76.0, -36.0, -108.0]), K([76.0, 110.0, -4.0]))
@@ -516,7 +523,7 @@ def _paint_grid(g: _Grid, seed: int) -> _Grid:
     )
     face.merge(maxilla, 8.0, offset=9.0 * k)
     face.merge(arches, 10.0, offset=4.5 * k)
-    face.merge(rims, 6.0, offset=4.5 * k)
+    face.merge(rims, 10.0, offset=3.5 * k)
     face.merge(mandible, 8.0, offset=7.5 * k)
     face.ellipsoid(K([0.0, 35.0, -50.0]), K([48.0, 50.0, 36.0]), 8.0)  # mouth and tongue
     for s in (-1, 1):
@@ -532,6 +539,9 @@ def _paint_grid(g: _Grid, seed: int) -> _Grid:
     face.ellipsoid(K([0.0, 99.0, -34.0]), K([9.0, 9.0, 7.0]), 4.0)  # nasal tip
     for s in (-1, 1):
         face.ellipsoid(K([s * 11.0, 91.0, -35.0]), K([6.0, 8.0, 6.0]), 3.0)  # the wings of the nose
+    # The rims grow out of the maxilla and the cheek bones (after the face took the maxilla in, so
+    # the skin over the rims stays thin).
+    maxilla.merge(rims, 6.0)
     neck_c, neck_r = _f32([0.0, -12.0]) * k, _f32([52.0, 56.0]) * k
 
     def neck(grow):
