@@ -1,9 +1,11 @@
 """An anatomical CT head phantom in Hounsfield-like units, built from analytic quadrics.
 
 In the manner of the FORBILD head phantom (Yu et al., 2012: a head made of ellipsoids,
-cylinders and cones with fixed attenuation each), every structure here is a quadric or a tube
-(a capsule swept along a polyline) painted into a label grid in order, later structures over
-earlier ones; the CT values are then the tissues' Hounsfield-like numbers, optionally blurred
+cylinders and cones with fixed attenuation each), every structure here is a quadric, a tube
+(a capsule swept along a polyline) or, for the face and the facial skeleton, a smooth union of
+such primitives and of bars swept along a curve (approximate signed distances blended over a few
+millimetres, so that bones grow out of each other and the skin follows the bone), painted into a
+label grid in order, later structures over earlier ones; the CT values are then the tissues' Hounsfield-like numbers, optionally blurred
 (the scanner's point-spread function: partial volume at every boundary) and with noise.
 
 The scale (int16, Hounsfield-like: water 0, air -1000):
@@ -27,9 +29,15 @@ Geometry (world coordinates in millimetres, the box is [-120, 120]^3 mm): x is l
 y back (-) to front (+, the face), z feet (-) to top (+); the box cuts the neck at z = -120.
 The cranium is a closed bony shell 4 to 11 mm thick (thicker at the back, seeded variation; up
 to 16 mm where the frontal bone holds the frontal sinus),
-open only where vessels enter; the orbits are holes in the facial skeleton with the eyes in
-fat; the nasal cavity (with a septum), the maxillary, frontal and sphenoid sinuses are air; the
-mandible is a U of cortical bone around cancellous bone, with two arches of teeth; the brain
+open only where vessels enter; the facial skeleton has a maxilla that narrows
+toward the alveolar ridge around the upper teeth (with the hard palate), zygomatic bones with
+their arches back to the temporal bones, orbital rims with lateral pillars, the nasal bones over
+the piriform aperture; the orbits are holes in it with the eyes in fat; the nasal cavity (with a
+septum, open through the nostrils), the maxillary, frontal and sphenoid sinuses are air; the
+mandible is cortical bone around cancellous bone: a body along the lower arch of teeth with the
+chin in front, the angles, and rami rising to the condyles (the temporomandibular joints) and the
+coronoid processes; the skin, fat and muscle of the face lie over the bones (nose, lips, cheeks,
+eyelids, chin; ears on the sides); the brain
 has lateral, third and fourth ventricles and an interhemispheric fissure; the internal carotid
 and vertebral arteries rise through the neck to a circle-of-Willis-like ring, which feeds the
 anterior, middle and posterior cerebral arteries; the superior sagittal and the transverse
