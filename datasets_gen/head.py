@@ -473,7 +473,6 @@ def _paint_grid(g: _Grid, seed: int) -> _Grid:
             [[s * 44, 60, -26], [s * 54, 46, -25], [s * 59, 27, -23], [s * 59, 9, -22], [s * 55, -3, -22]]
         )
         arches.bar(path, 2.6 * k, 5.0 * k, 0.0, pad=14.0)
-    maxilla.merge(arches, 5.0)  # the arches grow out of the cheek bones
     # The orbital rims around the orbits' openings (the lateral rim set back), the nasal bones.
     rims = _Field(g, K([-68.0, 45.0, -46.0]), K([68.0, 104.0, 22.0]))
     t = np.linspace(0.0, 2.0 * np.pi, 19)
@@ -530,13 +529,13 @@ def _paint_grid(g: _Grid, seed: int) -> _Grid:
         lambda x, y, z: _ellipsoid_distance(x - cc[0], y - cc[1], z - cc[2], skin_axes),
     )
     face.merge(maxilla, 8.0, offset=9.0 * k)
-    face.merge(arches, 10.0, offset=4.5 * k)
+    face.merge(arches, 12.0, offset=3.0 * k)
     face.merge(rims, 10.0, offset=3.5 * k)
     face.merge(mandible, 8.0, offset=7.5 * k)
     face.ellipsoid(K([0.0, 35.0, -50.0]), K([48.0, 50.0, 36.0]), 8.0)  # mouth and tongue
     for s in (-1, 1):
         face.ellipsoid(K([s * 38.0, 46.0, -42.0]), K([21.0, 32.0, 25.0]), 10.0)  # cheeks
-        face.ellipsoid(K([s * 45.0, 8.0, -52.0]), K([10.0, 22.0, 27.0]), 10.0)  # masseters
+        face.ellipsoid(K([s * 44.0, 6.0, -56.0]), K([11.0, 24.0, 29.0]), 12.0)  # masseters
         face.ellipsoid(K([s * 31.0, 63.0, -12.0]), K([16.0, 17.0, 13.0]), 6.0)  # eyelids
     face.ellipsoid(K([0.0, 38.0, -84.0]), K([38.0, 44.0, 14.0]), 10.0)  # under the chin
     face.ellipsoid(K([0.0, 88.0, -50.0]), K([19.0, 8.0, 5.5]), 4.0)  # upper lip
@@ -547,8 +546,9 @@ def _paint_grid(g: _Grid, seed: int) -> _Grid:
     face.ellipsoid(K([0.0, 99.0, -34.0]), K([9.0, 9.0, 7.0]), 4.0)  # nasal tip
     for s in (-1, 1):
         face.ellipsoid(K([s * 11.0, 91.0, -35.0]), K([6.0, 8.0, 6.0]), 3.0)  # the wings of the nose
-    # The rims grow out of the maxilla and the cheek bones (after the face took the maxilla in, so
-    # the skin over the rims stays thin).
+    # The arches and the rims grow out of the maxilla and the cheek bones (after the face took the
+    # maxilla in, so the skin over them stays thin).
+    maxilla.merge(arches, 5.0)
     maxilla.merge(rims, 6.0)
     neck_c, neck_r = _f32([0.0, -12.0]) * k, _f32([52.0, 56.0]) * k
 
