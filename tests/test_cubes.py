@@ -128,6 +128,87 @@ def test_result_does_not_depend_on_how_planes_are_split_between_threads(monkeypa
     np.testing.assert_array_equal(one.faces, many.faces)
 
 
+# -- trimmed rows: the kernels visit only the part of a row where its trims allow a crossing ----
+
+
+def trimmed_volumes():
+    """Volumes where most rows (along z) are uncut: every way a row's trim can look to the kernels."""
+    shape = (5, 6, 40)  # rows of 40 samples: 5 words of flags, spans that start and end mid-word
+    one_row = np.zeros(shape)
+    one_row[2, 3, 17:21] = 1.0  # one row cut in its middle; its neighbours are uncut
+    corner = np.zeros(shape)
+    corner[-2:, -2:, -3:] = 1.0  # a block in the far corner: the surface meets three borders
+    ends = -np.ones(shape)
+    ends[:, :, 0] = 1.0  # every row cut next to its first sample
+    ends[1, 2, 25:] = 1.0  # a row whose two ends are on different sides
+    ends[3, 4, :] = 1.0  # a row wholly above among rows that are not: cut between rows only
+    slabs = -np.ones(shape)
+    slabs[:, :3, :] = 1.0  # uncut rows whose neighbours are on the other side: y- and x-edges only
+    slabs[:2, :, :] = 1.0
+    ties = np.zeros(shape, dtype=np.int16)
+    ties[2, 2, 10:13] = 2  # samples exactly at the iso-value in a short span
+    ties[2, 3, 12] = 2
+    ties[4, 5, 39] = 3
+    rng = np.random.default_rng(11)
+    sparse = np.where(rng.random((*shape[:2], 1)) < 0.5, 1.0, -1.0) * np.ones(shape)
+    flip = rng.random(shape) < 0.01
+    sparse[flip] = -sparse[flip] * rng.uniform(0.2, 2.0, size=flip.sum())  # uniform rows of both sides
+    return [
+        ("one-row", one_row, 0.5), ("corner", corner, 0.5), ("ends", ends, 0.0), ("slabs", slabs, 0.0),
+        ("ties", ties, 2.0), ("sparse", sparse, 0.0), ("sphere", dg.sphere(size=(7, 9, 33)).data, 0.0),
+    ]  # fmt: skip
+
+
+TRIMMED = trimmed_volumes()
+
+
+@pytest.mark.parametrize("method", METHODS)
+@pytest.mark.parametrize("data, iso", [c[1:] for c in TRIMMED], ids=[c[0] for c in TRIMMED])
+def test_kernels_match_the_reference_where_rows_are_trimmed(data, iso, method):
+    assert_matches_reference(data, iso, method)
+
+
+@pytest.mark.parametrize("data, iso", [c[1:] for c in TRIMMED], ids=[c[0] for c in TRIMMED])
+def test_trimmed_volumes_are_closed_and_split_between_threads_alike(data, iso, monkeypatch):
+    one = marching_cubes(data, iso, method="decider")
+    assert_sound(one, Volume(data), watertight=True)
+    split = X._chunks
+    monkeypatch.setattr(X, "_chunks", lambda work, n: split(work, 17))  # a chunk per plane
+    many = marching_cubes(data, iso, method="decider")
+    np.testing.assert_array_equal(one.faces, many.faces)
+    np.testing.assert_array_equal(one.vertices, many.vertices)
+    np.testing.assert_array_equal(one.normals, many.normals)
+
+
+def numpy_trims(data, iso):
+    """Per row of samples (i, j): (a, b) with samples before a all on the side of the first one,
+    samples from b on on the side of the last one, both as tight as can be; (nz, 0) if uncut."""
+    above = np.asarray(data) >= iso
+    nz = above.shape[2]
+    trims = np.empty(above.shape[:2] + (2,), dtype=np.int64)
+    for i, j in np.ndindex(above.shape[:2]):
+        row = above[i, j]
+        if (row == row[0]).all():
+            trims[i, j] = nz, 0
+        else:
+            trims[i, j] = np.flatnonzero(row != row[0])[0], np.flatnonzero(row != row[-1])[-1] + 1
+    return trims
+
+
+@pytest.mark.parametrize("data, iso", [c[1:] for c in TRIMMED], ids=[c[0] for c in TRIMMED])
+def test_pass_one_trims_every_row_tightly(data, iso):
+    nx, ny, _ = data.shape
+    n_amb, amb, sub_start, tri_start, _ = X.kernel_tables("decider")
+    interior, entry_extra, _, _ = X.interior_tables("decider")
+    trims = np.full((nx, ny, 2), -1, dtype=np.int64)
+    for chunks in ([0, nx], [0, 2, 3, nx]):  # the plane after a chunk is classified by two chunks
+        X._k.count_kernel(
+            data, iso, np.array(chunks), n_amb, amb, sub_start, tri_start, CORNERS, FACE_GRID_CORNERS,
+            interior, entry_extra, np.zeros(nx, dtype=np.int64), np.zeros((nx, ny), dtype=np.int64), trims,
+        )  # fmt: skip
+        np.testing.assert_array_equal(trims, numpy_trims(data, iso))
+
+
 def test_chunks_cover_all_planes_in_order():
     for n, parts in ((1, 4), (5, 2), (40, 8), (7, 30)):
         chunks = X._chunks(np.arange(n) % 3 + 1.0, parts)

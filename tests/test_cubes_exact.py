@@ -301,6 +301,28 @@ def rotated(tri):
     ids=["uniform", "normal", "int16-ties", "smooth"],
 )
 def test_kernel_matches_the_python_reference(data, iso):
+    assert_matches_python_reference(data, iso)
+
+
+def sparse_volume(seed):
+    """Rows of samples mostly uncut, on either side, with a few samples flipped: the trimmed rows."""
+    rng = np.random.default_rng(seed)
+    data = np.where(rng.random((5, 6, 1)) < 0.5, 1.0, -1.0) * np.ones((5, 6, 37))
+    flip = rng.random(data.shape) < 0.03
+    data[flip] = -data[flip] * rng.uniform(0.2, 2.0, size=flip.sum())
+    return data
+
+
+@pytest.mark.parametrize("seed", [0, 1])
+def test_kernel_matches_the_python_reference_where_rows_are_trimmed(seed):
+    assert_matches_python_reference(sparse_volume(seed), 0.0)
+    corner = np.zeros((4, 5, 30), dtype=np.int16)
+    corner[-2:, -2:, -4:] = 2  # the surface meets three borders; samples at the iso-value
+    corner[1, 2, 12:15] = 1
+    assert_matches_python_reference(corner, 1.0)
+
+
+def assert_matches_python_reference(data, iso):
     mesh = marching_cubes(data, iso, method="exact", normals=False)
     position, triangles = reference_exact(data, iso)
     keys = list(position)

@@ -16,8 +16,11 @@ layer, a map from edge to vertex number; a cell looks up its 12 edges there.
 
 Both passes first classify the samples of a plane (1: value >= iso, "above") into a byte array;
 every later test is on these bytes, and the loops over a row have no branches, so the compiler
-can vectorise them. Pass 2 then reads a row's flags (crossed edges, cut cells) 8 bytes at a time
-and skips the zero words: most of a row is away from the surface. Corner numbering and tables:
+can vectorise them. Pass 1 also trims every row of samples to the span where it changes side
+(:func:`_classify_row`); pass 2 reads and compares only the samples in those spans, and both
+passes skip the rows of edges and cells whose rows of samples say no crossing can be there and
+cut the others short, as VTK's flying edges does: empty space costs little. Pass 2 then reads a
+row's flags (crossed edges, cut cells) 8 bytes at a time and skips the zero words. Corner numbering and tables:
 :mod:`volvis_edu.cubes.table`.
 
 Normals are written by pass 2 next to their vertices. A vertex lies on a grid edge, where the
@@ -34,10 +37,8 @@ from numba import njit, prange
 
 from .._fields_kernels import (
     central_difference,
-    classify_plane,
     edge_fraction,
     interpolated_gradient,
-    row_codes,
     write_unit_normal,
 )
 from .decider import joins_above
@@ -48,17 +49,147 @@ CENTRE = 12
 
 
 @njit(cache=True, inline="always")
-def _row_cells(p, q, j, codes, configs, active):
-    """The cube indices of the cells of row j into ``configs``, and ``active[k] = 1`` where cell k
-    is cut (its index is neither 0 nor 255). ``active`` is padded with zeros to whole 8-byte
-    words (see :func:`_words`)."""
-    row_codes(p, q, j, codes)
-    nz = codes.shape[0]
+def _row_cells(p, q, j, s, e, codes, configs, active):
+    """The cube indices of the cells s..e-1 of row j into ``configs``, and ``active[k] = 1`` where
+    cell k is cut (its index is neither 0 nor 255); ``active`` is zero elsewhere (it is padded to
+    whole 8-byte words, see :func:`_words`)."""
+    _fill(active, 0)
+    _span_codes(p, q, j, s, e + 1, codes)
     # two simple loops rather than one: each of them vectorises
+    cd, cf, ac = codes[s : e + 1], configs[s:e], active[s:e]
+    for k in range(e - s):
+        cf[k] = cd[k] | (cd[k + 1] << 4)
+    for k in range(e - s):
+        ac[k] = np.uint8(cf[k] + 1) > 1  # 0 and 255 (255 + 1 wraps to 0) are not cut
+
+
+@njit(cache=True, inline="always")
+def _fill(view, value):
+    """``view[:] = value`` as a plain loop from 0, which compiles to a memset."""
+    for k in range(view.shape[0]):
+        view[k] = value
+
+
+@njit(cache=True, inline="always")
+def _span_codes(p, q, j, s, e, codes):
+    """:func:`volvis_edu._fields_kernels.row_codes` for samples s..e-1 only."""
+    # Every loop over part of a row runs over views from 0: an index that starts at an arbitrary
+    # value might be negative, and Numba's wrap-around check would keep the loop from vectorising.
+    p0, q0, q1, p1, cd = p[j, s:e], q[j, s:e], q[j + 1, s:e], p[j + 1, s:e], codes[s:e]
+    for k in range(e - s):
+        cd[k] = p0[k] | (q0[k] << 1) | (q1[k] << 2) | (p1[k] << 3)
+
+
+# -- trimming: where in a row the surface can be ----------------------------------------------
+#
+# A row of samples (i, j, 0..nz-1) is trimmed to (a, b): its samples before a are all on the
+# side of its first sample, those from b on on the side of its last, so every crossed z-edge of
+# the row lies between a - 1 and b. A row without a crossed edge is (nz, 0). Pass 1 computes the
+# trims while it classifies every sample; pass 2 classifies only the samples between a and b and
+# fills the rest with the two end classes, and both passes visit only the part of a row of edges
+# or cells where its rows' trims say a crossing can be (as VTK's flying edges does): in a volume
+# that is mostly empty space most rows are then skipped at once, and the others are cut short.
+
+
+@njit(cache=True, inline="always")
+def _classify_row(data, i, j, iso, bits, trims):
+    """Classify the samples of row (i, j) into ``bits[j]`` and write its trim into ``trims[j]``;
+    returns the number of the row's crossed z-edges."""
+    nz = bits.shape[1]
+    for k in range(nz):
+        bits[j, k] = data[i, j, k] >= iso
+    changes = 0
     for k in range(nz - 1):
-        configs[k] = codes[k] | (codes[k + 1] << 4)
-    for k in range(nz - 1):
-        active[k] = np.uint8(configs[k] + 1) > 1  # 0 and 255 (255 + 1 wraps to 0) are not cut
+        changes += bits[j, k] ^ bits[j, k + 1]
+    if changes == 0:
+        trims[j, 0] = nz
+        trims[j, 1] = 0
+        return 0
+    first = bits[j, 0]
+    a = 1
+    while bits[j, a] == first:
+        a += 1
+    last = bits[j, nz - 1]
+    b = nz - 1
+    while bits[j, b - 1] == last:
+        b -= 1
+    trims[j, 0] = a
+    trims[j, 1] = b
+    return changes
+
+
+@njit(cache=True)
+def _classify_plane_trimmed(data, i, iso, bits, trims):
+    """Pass 1: ``bits[j, k] = 1`` where sample (i, j, k) is above the iso-value, and the rows' trims.
+    Returns the number of crossed z-edges in the plane."""
+    crossed = 0
+    for j in range(bits.shape[0]):
+        crossed += _classify_row(data, i, j, iso, bits, trims)
+    return crossed
+
+
+@njit(cache=True)
+def _refill_plane(data, i, iso, bits, trims):
+    """Pass 2: the same ``bits`` as :func:`_classify_plane_trimmed`, from the trims pass 1 left:
+    only the samples between a row's a and b are read and compared, the rest are its end classes."""
+    ny, nz = bits.shape
+    for j in range(ny):
+        a = trims[j, 0]
+        b = trims[j, 1]
+        first = np.uint8(data[i, j, 0] >= iso)
+        if a >= nz:  # no crossed edge: the whole row is on one side
+            _fill(bits[j], first)
+            continue
+        _fill(bits[j, :a], first)
+        row, values = bits[j, a:b], data[i, j, a:b]  # views from 0: see _span_codes
+        for k in range(b - a):
+            row[k] = values[k] >= iso
+        _fill(bits[j, b:], np.uint8(data[i, j, nz - 1] >= iso))
+
+
+@njit(cache=True, inline="always")
+def _pair_span(p, tp, jp, q, tq, jq, nz):
+    """Samples [s, e) outside which row jp of ``p`` and row jq of ``q`` (trims ``tp``, ``tq``) are
+    on the same side: only there can an edge between them be crossed."""
+    s = min(tp[jp, 0], tq[jq, 0]) if p[jp, 0] == q[jq, 0] else 0
+    e = max(tp[jp, 1], tq[jq, 1]) if p[jp, nz - 1] == q[jq, nz - 1] else nz
+    return s, e
+
+
+@njit(cache=True, inline="always")
+def _edge_span(p, tp, q, tq, i, j, nx, ny, nz):
+    """Samples [s, e) of row j of plane i (``p``; ``q`` the next plane) outside which none of the
+    x-, y- and z-edges starting at its samples is crossed; s >= e: none anywhere."""
+    s = tp[j, 0] - 1  # z-edges of the row: from a - 1 to b (none if it has no crossing)
+    e = tp[j, 1]
+    if i + 1 < nx:
+        s1, e1 = _pair_span(p, tp, j, q, tq, j, nz)
+        if s1 < e1:
+            s = min(s, s1)
+            e = max(e, e1)
+    if j + 1 < ny:
+        s1, e1 = _pair_span(p, tp, j, p, tp, j + 1, nz)
+        if s1 < e1:
+            s = min(s, s1)
+            e = max(e, e1)
+    return s, e
+
+
+@njit(cache=True, inline="always")
+def _cell_span(p, tp, q, tq, j, nz):
+    """Cells [s, e) of row j of the layer between planes ``p`` and ``q`` outside which no cell is
+    cut (its four rows of samples are on one side there); s >= e: no cell of the row is cut."""
+    first = p[j, 0]
+    if first == p[j + 1, 0] and first == q[j, 0] and first == q[j + 1, 0]:
+        s = min(min(tp[j, 0], tp[j + 1, 0]), min(tq[j, 0], tq[j + 1, 0])) - 1
+    else:
+        s = 0
+    last = p[j, nz - 1]
+    if last == p[j + 1, nz - 1] and last == q[j, nz - 1] and last == q[j + 1, nz - 1]:
+        e = min(max(max(tp[j, 1], tp[j + 1, 1]), max(tq[j, 1], tq[j + 1, 1])), nz - 1)
+    else:
+        e = nz - 1
+    return s, e
 
 
 @njit(cache=True, inline="always")
@@ -126,10 +257,11 @@ def _direct_entries(n_amb, sub_start, interior):
 @njit(cache=True, parallel=True)
 def count_kernel(
     data, iso, chunks, n_amb, amb, sub_start, tri_start, corner_offsets, face_grid,
-    interior, entry_extra, plane_vertices, row_triangles,
+    interior, entry_extra, plane_vertices, row_triangles, trims,
 ):  # fmt: skip
     """Pass 1: vertices of each plane (its edges' and its layer's extra vertices); triangles of
-    each row of cells. ``entry_extra[s]`` is the number of extra vertices of table entry s (a
+    each row of cells; the trim of every row of samples into ``trims[i, j]`` (see
+    :func:`_classify_row`). ``entry_extra[s]`` is the number of extra vertices of table entry s (a
     centre, a tube's ring); ``interior`` = (n_int, int_start, int_tests), see :func:`_sub_case`."""
     nx, ny, nz = data.shape
     # Triangles of each configuration, or -1 where a cell must look its entry up (it has an
@@ -140,45 +272,54 @@ def count_kernel(
         s = direct[c]
         info[c] = tri_start[s + 1] - tri_start[s] if s >= 0 else -1
     for chunk in prange(len(chunks) - 1):
+        a = chunks[chunk]
+        b = chunks[chunk + 1]
         p = np.empty((ny, nz), dtype=np.uint8)  # plane i
         q = np.empty((ny, nz), dtype=np.uint8)  # plane i + 1
+        # plane b's trims: that plane is the next chunk's, which writes them into ``trims``
+        scratch = np.empty((ny, 2), dtype=trims.dtype)
         codes = np.empty(nz, dtype=np.uint8)
-        classify_plane(data, chunks[chunk], iso, p)
-        for i in range(chunks[chunk], chunks[chunk + 1]):
+        z_lower = _classify_plane_trimmed(data, a, iso, p, trims[a])
+        for i in range(a, b):
             last = i + 1 == nx
+            tp = trims[i]
+            tq = scratch if last or i + 1 == b else trims[i + 1]
+            z_upper = 0
             if not last:
-                classify_plane(data, i + 1, iso, q)
+                z_upper = _classify_plane_trimmed(data, i + 1, iso, q, tq)
             # -- vertices: one per intersected edge starting at a sample of plane i
-            nv = 0
+            nv = z_lower  # its z-edges, counted while classifying
             for j in range(ny):
-                for k in range(nz - 1):
-                    nv += p[j, k] ^ p[j, k + 1]  # z-edges
+                s, e = _edge_span(p, tp, q, tq, i, j, nx, ny, nz)
+                if s >= e:
+                    continue
+                row = p[j, s:e]  # views from 0: see _span_codes
                 if j + 1 < ny:
-                    for k in range(nz):
-                        nv += p[j, k] ^ p[j + 1, k]  # y-edges
+                    other = p[j + 1, s:e]
+                    for k in range(e - s):
+                        nv += row[k] ^ other[k]  # y-edges
                 if not last:
-                    for k in range(nz):
-                        nv += p[j, k] ^ q[j, k]  # x-edges
+                    other = q[j, s:e]
+                    for k in range(e - s):
+                        nv += row[k] ^ other[k]  # x-edges
             if last:
                 plane_vertices[i] = nv
                 break
             # -- triangles of the cells of layer i
             centres = 0
             for j in range(ny - 1):
-                row_codes(p, q, j, codes)
-                lowest, highest = codes.min(), codes.max()
-                if lowest == highest and (lowest == 0 or lowest == 15):
-                    row_triangles[i, j] = 0  # the whole row of cells is below (or above): skip it
-                    continue
+                s, e = _cell_span(p, tp, q, tq, j, nz)
                 row = 0
-                # every cell of the row (info is 0 for configurations 0 and 255): skipping the
+                _span_codes(p, q, j, s, e + 1, codes)
+                # every cell of the span (info is 0 for configurations 0 and 255): skipping the
                 # uncut ones would take a branch per cell, mispredicted often where the surface is dense
-                for k in range(nz - 1):
-                    config = codes[k] | (codes[k + 1] << 4)  # the cube index
+                cd = codes[s : e + 1]  # a view from 0: see _span_codes
+                for m in range(e - s):
+                    config = cd[m] | (cd[m + 1] << 4)  # the cube index
                     n = info[config]
                     if n < 0:
                         sub = _sub_case(
-                            data, i, j, k, config, iso, n_amb, amb, sub_start, corner_offsets, face_grid,
+                            data, i, j, s + m, config, iso, n_amb, amb, sub_start, corner_offsets, face_grid,
                             interior,
                         )  # fmt: skip
                         n = tri_start[sub + 1] - tri_start[sub]
@@ -188,6 +329,7 @@ def count_kernel(
             # the centre vertices of layer i are numbered after the edge vertices of plane i
             plane_vertices[i] = nv + centres
             p, q = q, p
+            z_lower = z_upper
 
 
 @njit(cache=True, inline="always")
@@ -263,33 +405,42 @@ def _extras(
 
 
 @njit(cache=True)
-def _plane_edges(data, iso, i, p, q, flags, first, ids, write, verts, normals, with_normals, origin, spacing):
+def _plane_edges(
+    data, iso, i, p, q, tp, tq, flags, first, ids, write, verts, normals, with_normals, origin, spacing,
+):  # fmt: skip
     """Number the intersected edges starting in plane i from ``first`` on (and write their vertices
     and, ``with_normals``, their normals).
 
-    ``p`` and ``q`` are the classified planes i and i + 1 (``q`` unused for the last plane);
-    ``ids[j, k, axis]`` receives the vertex number of the edge from sample (i, j, k) along ``axis``.
+    ``p`` and ``q`` are the classified planes i and i + 1, ``tp`` and ``tq`` their rows' trims
+    (``q`` and ``tq`` unused for the last plane); ``ids[j, k, axis]`` receives the vertex number of the edge from sample (i, j, k) along ``axis``.
     Returns the next free vertex number and how many of the normals written are zero.
     """
     nx, ny, nz = data.shape
     shade = write and with_normals
-    words = _words(flags)  # flags is padded with zeros to whole words
+    words = _words(flags)  # flags is padded to whole words
     n = first
     zeros = 0
     g0x = g0y = g0z = 0.0
     for j in range(ny):
-        # Which of the three edges starting at each sample of the row are intersected (bits x, y, z),
-        # computed for the whole row first: branch-free, so it vectorises, and most samples are 0.
-        for k in range(nz):
-            flags[k] = 0
+        s, e = _edge_span(p, tp, q, tq, i, j, nx, ny, nz)
+        if s >= e:
+            continue  # no crossed edge starts in this row
+        # Which of the three edges starting at each sample of the span are intersected (bits x, y,
+        # z), computed for the whole span first: branch-free, so it vectorises, and most samples
+        # are 0; outside the span they are all 0.
+        _fill(flags, 0)
+        span, row = flags[s:e], p[j, s:e]  # views from 0: see _span_codes
         if i + 1 < nx:
-            for k in range(nz):
-                flags[k] |= p[j, k] ^ q[j, k]
+            other = q[j, s:e]
+            for k in range(e - s):
+                span[k] |= row[k] ^ other[k]
         if j + 1 < ny:
-            for k in range(nz):
-                flags[k] |= (p[j, k] ^ p[j + 1, k]) << 1
-        for k in range(nz - 1):
-            flags[k] |= (p[j, k] ^ p[j, k + 1]) << 2
+            other = p[j + 1, s:e]
+            for k in range(e - s):
+                span[k] |= (row[k] ^ other[k]) << 1
+        along = p[j, s : min(e, nz - 1) + 1]
+        for k in range(along.shape[0] - 1):
+            span[k] |= (along[k] ^ along[k + 1]) << 2
         for w in range(words.shape[0]):
             if words[w] == 0:
                 continue  # 8 samples without a crossed edge
@@ -331,7 +482,7 @@ def _plane_edges(data, iso, i, p, q, flags, first, ids, write, verts, normals, w
 def emit_kernel(
     data, iso, chunks, vert_first, tri_first, row_triangles,
     n_amb, amb, sub_start, tri_start, tri_edges, corner_offsets, face_grid, edges, edge_axis, edge_low,
-    origin, spacing, verts, faces, normals, with_normals, interior, extra_start, extra_weights,
+    origin, spacing, verts, faces, normals, with_normals, interior, extra_start, extra_weights, trims,
 ):  # fmt: skip
     """Pass 2: vertices, triangles and (``with_normals``) normals, each chunk of planes
     [chunks[c], chunks[c+1]) in parallel. Returns how many normals are zero (flat spots).
@@ -357,13 +508,13 @@ def emit_kernel(
         flat = ids.reshape(-1)
         where = np.empty(12, dtype=np.int64)  # position of edge e of cell (j=0, k=0) in ``flat``
         lower = 0
-        classify_plane(data, a, iso, p)
+        _refill_plane(data, a, iso, p, trims[a])
         if a + 1 < nx:
-            classify_plane(data, a + 1, iso, q)
+            _refill_plane(data, a + 1, iso, q, trims[a + 1])
         # ``centre``: the next free vertex number of the current plane, after its edges' vertices
         centre, local_zeros = _plane_edges(
-            data, iso, a, p, q, flags, vert_first[a], ids[lower], True, verts, normals, with_normals,
-            origin, spacing,
+            data, iso, a, p, q, trims[a], trims[min(a + 1, nx - 1)], flags, vert_first[a], ids[lower], True,
+            verts, normals, with_normals, origin, spacing,
         )  # fmt: skip
         for i in range(a, b):
             if i + 1 == nx:
@@ -371,10 +522,10 @@ def emit_kernel(
             # Plane i + 1's edges (x-edges need plane i + 2). It belongs to the next chunk when
             # i + 1 == b: number its edges (the same numbers that chunk gives them), write nothing.
             if i + 2 < nx:
-                classify_plane(data, i + 2, iso, r)
+                _refill_plane(data, i + 2, iso, r, trims[i + 2])
             upper_centre, upper_zeros = _plane_edges(
-                data, iso, i + 1, q, r, flags, vert_first[i + 1], ids[1 - lower], i + 1 < b,
-                verts, normals, with_normals, origin, spacing,
+                data, iso, i + 1, q, r, trims[i + 1], trims[min(i + 2, nx - 1)], flags, vert_first[i + 1],
+                ids[1 - lower], i + 1 < b, verts, normals, with_normals, origin, spacing,
             )  # fmt: skip
             local_zeros += upper_zeros
             for e in range(12):
@@ -385,7 +536,8 @@ def emit_kernel(
             for j in range(ny - 1):
                 if row_triangles[i, j] == 0:
                     continue  # pass 1 saw no surface in this row
-                _row_cells(p, q, j, codes, configs, active)
+                lo, hi = _cell_span(p, trims[i], q, trims[i + 1], j, nz)
+                _row_cells(p, q, j, lo, hi, codes, configs, active)
                 for w in range(active_words.shape[0]):
                     if active_words[w] == 0:
                         continue  # 8 cells without surface

@@ -161,11 +161,12 @@ def _extract(vol: Volume, iso: float, tables, interior_tables, with_normals: boo
     corner_offsets = CORNERS
     plane_vertices = np.zeros(nx, dtype=np.int64)
     row_triangles = np.zeros((nx, ny), dtype=np.int64)
+    trims = np.empty((nx, ny, 2), dtype=np.int64)  # per row of samples: where a crossing can be
     threads = numba.get_num_threads()
     even = np.unique(np.linspace(0, nx, min(nx, 4 * threads) + 1).astype(np.int64))
     _k.count_kernel(
         data, iso, even, n_amb, amb, sub_start, tri_start, corner_offsets, FACE_GRID_CORNERS,
-        interior, entry_extra, plane_vertices, row_triangles,
+        interior, entry_extra, plane_vertices, row_triangles, trims,
     )  # fmt: skip
     layer_triangles = row_triangles.sum(axis=1)
     vert_first = np.concatenate([[0], np.cumsum(plane_vertices)]).astype(np.int64)
@@ -183,6 +184,7 @@ def _extract(vol: Volume, iso: float, tables, interior_tables, with_normals: boo
             n_amb, amb, sub_start, tri_start, tri_edges, corner_offsets, FACE_GRID_CORNERS,
             EDGES, EDGE_AXIS, CORNERS[EDGES[:, 0]],
             vol.origin, vol.spacing, verts, faces, normals, with_normals, interior, extra_start, extra_weights,
+            trims,
         )  # fmt: skip
     return verts, faces, normals if with_normals else None, zeros
 
