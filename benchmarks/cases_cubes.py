@@ -31,6 +31,24 @@ against whoever runs next, so read that table with ``NUMBA_NUM_THREADS=1``). On 
 two cores are shared, a second thread often finds its core taken: then two threads are slower
 than one, because the static split waits for the slower half; compare with
 ``NUMBA_NUM_THREADS=1`` (and ``OMP_WAIT_POLICY=passive``, which stops the idle thread spinning).
+
+Measured (``alternate --size 256 --repeat 7``, ``NUMBA_NUM_THREADS=2``, wall clock, no normals;
+the course machine, 2 cores shared with other work, load 2.4: wall clock about equal to CPU time,
+so our second thread barely ran). Before and after rows are trimmed as in flying edges (pass 1
+keeps every row's span, pass 2 reads only the spans), the two runs back to back::
+
+    volume          exact/decider   exact/FE      decider/FE
+                    before  after   before after  before after
+    sphere           1.00   1.00     1.42  1.21    1.42  1.21
+    marschner_lobb   0.92   1.02     0.78  0.83    0.85  0.81
+    gyroid           0.94   0.98     0.67  0.59    0.71  0.60
+    smooth_noise     1.05   1.05     0.64  0.65    0.61  0.62
+
+On one thread, CPU time (minimum of 11 calls, the old and new kernels alternated in one process)
+the decider went from 38 to 29 ms on the sphere, and stayed within about 5 % on the dense volumes
+(gyroid 77 -> 81 ms, smooth noise 248 -> 258 ms: the per-row trims cost a little where every
+row is cut). The exact method stays within 1.3x of the decider everywhere, but on the sphere it
+is still 1.2x VTK's flying edges, so ``"decider"`` stays the default.
 """
 
 from __future__ import annotations
