@@ -5,8 +5,12 @@ Also: what a notebook says about itself (its lesson, its cells' tags) is read st
 
 import dataclasses
 import json
+import subprocess
+import sys
+import textwrap
 import types
 
+import conftest
 import pytest
 
 from volvis_edu.grading import registry
@@ -58,6 +62,73 @@ def test_a_grader_module_that_forgets_an_exercise_does_not_run():
     check_every_exercise_has_a_test(items)  # complete now: no error
 
 
+# What collecting the graders must not load: the plotting and notebook stacks (seconds each).
+HEAVY_MODULES = ("matplotlib", "pyvista", "vtkmodules", "nbformat", "nbclient", "IPython", "ipywidgets")
+
+_LAZY_PROBE = textwrap.dedent(
+    """
+    import ast, json, sys
+    import numpy as np
+    from volvis_edu.grading import exercise
+
+    built, parsed = [], []
+    case_init, parse = exercise.Case.__init__, ast.parse
+
+    def counting_init(self, *args, **kwargs):
+        built.append(args[0] if args else kwargs.get("name"))
+        case_init(self, *args, **kwargs)
+
+    def counting_parse(*args, **kwargs):
+        if not sys._getframe(1).f_code.co_filename.endswith("inspect.py"):  # signatures of builtins
+            parsed.append(sys._getframe(1).f_code.co_filename)
+        return parse(*args, **kwargs)
+
+    exercise.Case.__init__, ast.parse = counting_init, counting_parse
+    import volvis_edu.grading.pytest_plugin  # what tests/conftest.py loads
+    from volvis_edu.grading.registry import available_lessons, load_lesson
+
+    exercises = [ex for lesson in available_lessons() for ex in load_lesson(lesson)]
+    heavy = {HEAVY!r}
+    modules = {{n: m for n, m in sys.modules.items() if n.startswith("volvis_edu.grading.lessons")}}
+    # Constants imported from the library (the cube's CORNERS) are the library's, not built here.
+    library = {{id(v) for n, m in list(sys.modules.items()) if n.startswith("volvis_edu.")
+               and n not in modules for v in vars(m).values()}}
+    report = {{
+        "exercises": len(exercises),
+        "cases built": list(built),
+        "ast parses": list(parsed),
+        "mistakes compiled": len(exercise._COMPILED),
+        "module globals holding data": sorted(
+            f"{{n}}.{{k}}" for n, m in modules.items() for k, v in vars(m).items()
+            if isinstance(v, (np.ndarray, exercise.Case)) and id(v) not in library
+        ),
+        "heavy modules after import": sorted(m for m in heavy if m in sys.modules),
+    }}
+    # Collecting tests/graders: every exercise's cases (hidden ones too, as with a grading seed).
+    n_cases = sum(len(ex.cases(seed=1)) for ex in exercises)
+    report["cases after building them"] = n_cases
+    report["heavy modules after the cases"] = sorted(m for m in heavy if m in sys.modules)
+    print(json.dumps(report))
+    """
+).format(HEAVY=HEAVY_MODULES)
+
+
+def test_importing_the_declarations_builds_nothing_and_collecting_loads_no_plotting():
+    # A fresh interpreter: this one has long imported everything.
+    run = subprocess.run([sys.executable, "-c", _LAZY_PROBE], capture_output=True, text=True, timeout=300)
+    assert run.returncode == 0, run.stderr[-3000:]
+    report = json.loads(run.stdout.strip().splitlines()[-1])
+    assert report["exercises"] == sum(len(load_lesson(lesson)) for lesson in registry.available_lessons())
+    # Import declares; cases, arrays, compiled mistakes and parsed sources come on first use.
+    assert report["cases built"] == []
+    assert report["ast parses"] == [] and report["mistakes compiled"] == 0
+    assert report["module globals holding data"] == []
+    assert report["heavy modules after import"] == []
+    # The probe did build the cases (so the counts above could have seen them), still without plotting.
+    assert report["cases after building them"] > report["exercises"]
+    assert report["heavy modules after the cases"] == []
+
+
 def notebook(tmp_path, tags, lesson="09"):
     nb = {
         "cells": [
@@ -89,3 +160,36 @@ def test_the_lesson_comes_from_the_name_or_the_option_and_metadata_only_reports(
     renamed.write_bytes(notebook(tmp_path, ["exercise"], lesson="05").read_bytes())
     assert load_submission(renamed).lesson_for(None) == "05"  # nothing else says: used, and said
     assert load_submission(renamed).lesson_for("09") == "09"
+
+
+@pytest.mark.parametrize(
+    ("markexpr", "markers", "skipped"),
+    [
+        ("", {"slow"}, False),
+        ("not slow", {"slow"}, True),
+        ("not slow", conftest.SLOW_FOLDER_MARKERS, True),
+        ("slow", {"slow"}, False),
+        ("browser", {"slow"}, False),  # a test of the file may carry browser too
+        ("not slow or browser", {"slow"}, False),
+        ("not (slow or browser)", {"slow"}, True),
+        ("points and not slow", conftest.SLOW_FOLDER_MARKERS, True),
+        ("parametrize and exercise", conftest.SLOW_FOLDER_MARKERS, False),
+    ],
+)
+def test_the_fast_lane_skips_a_slow_file_only_when_none_of_its_tests_could_be_selected(
+    markexpr, markers, skipped
+):
+    config = types.SimpleNamespace(getoption=lambda name, default=None: markexpr)
+    assert conftest._always_deselected(config, frozenset(markers)) is skipped
+
+
+def test_a_file_is_slow_throughout_by_its_module_level_pytestmark(tmp_path):
+    for text, slow in [
+        ("import pytest\npytestmark = [pytest.mark.browser, pytest.mark.slow]\n", True),
+        ("import pytest\npytestmark = pytest.mark.slow\n", True),
+        ("import pytest\n\n@pytest.mark.slow\ndef test_one():\n    pass\n", False),  # one test only
+        ("import pytest\npytestmark = pytest.mark.browser\n", False),
+    ]:
+        path = tmp_path / "test_probe.py"
+        path.write_text(text)
+        assert conftest._slow_file(path) is slow, text

@@ -222,41 +222,39 @@ def _locate_reference(xs, ys, zs, points):
     return cells
 
 
-_XS = np.array([0.0, 0.1, 0.3, 0.7, 1.5])
-_YS = np.array([-2.0, -1.0, 0.5, 0.6, 3.0, 3.5])
-_ZS = np.array([0.0, 2.0, 2.5, 4.0])
-
-
 def _locate_cases():
+    xs = np.array([0.0, 0.1, 0.3, 0.7, 1.5])
+    ys = np.array([-2.0, -1.0, 0.5, 0.6, 3.0, 3.5])
+    zs = np.array([0.0, 2.0, 2.5, 4.0])
     return [
         Case(
             "points inside cells of an uneven grid",
             (
-                _XS,
-                _YS,
-                _ZS,
+                xs,
+                ys,
+                zs,
                 np.array([[0.05, -1.5, 1.0], [0.5, 0.55, 2.2], [1.2, 3.2, 3.9], [0.2, 1.0, 0.1]]),
             ),
         ),
         Case(
             "points on inner faces belong to the cell above",
             (
-                _XS,
-                _YS,
-                _ZS,
+                xs,
+                ys,
+                zs,
                 np.array([[0.3, 0.55, 1.0], [0.05, 0.5, 2.0], [0.7, 3.0, 2.5], [0.1, -1.0, 3.0]]),
             ),
         ),
         Case(
             "points on the first and the last coordinate",
-            (_XS, _YS, _ZS, np.array([[0.0, -2.0, 0.0], [1.5, 3.5, 4.0], [1.5, 0.0, 1.0], [0.6, 3.5, 0.0]])),
+            (xs, ys, zs, np.array([[0.0, -2.0, 0.0], [1.5, 3.5, 4.0], [1.5, 0.0, 1.0], [0.6, 3.5, 0.0]])),
         ),
         Case(
             "points outside get (-1, -1, -1)",
             (
-                _XS,
-                _YS,
-                _ZS,
+                xs,
+                ys,
+                zs,
                 np.array(
                     [[-0.01, 0.0, 1.0], [0.5, 3.6, 1.0], [0.5, 0.0, 4.5], [0.5, 0.0, 1.0], [2.0, -3.0, -1.0]]
                 ),

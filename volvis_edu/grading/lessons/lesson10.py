@@ -10,11 +10,6 @@ from ..compare import close
 from ..exercise import Case, Exercise, Mistake, Rule, variant
 from ..registry import register
 
-# The lecture's CT transfer function (air 0, muscle 30-100, blood 130, bone 255), as control points.
-_CT = TransferFunction.ct_example()
-_CT_OPACITY = _CT.opacity_points
-_CT_COLOR = _CT.color_points
-
 # ---------------------------------------------------------------------------------------------
 # 10.apply_transfer_function — classification: value -> (r, g, b, alpha)
 # ---------------------------------------------------------------------------------------------
@@ -37,14 +32,22 @@ def _phantom_values(n: int, seed: int):
 def _apply_cases():
     ramp_opacity = np.array([[0.0, 0.0], [1.0, 1.0]])
     grey = np.array([[0.0, 0.0, 0.0, 0.0], [1.0, 1.0, 1.0, 1.0]])
+    # The lecture's CT transfer function (air 0, muscle 30-100, blood 130, bone 255), as control points.
+    ct = TransferFunction.ct_example()
     return [
         Case("a ramp from 0 to 1", (np.array([0.0, 0.25, 0.5, 1.0]), ramp_opacity, grey)),
         Case("values beyond the ends keep the end values", (np.array([-3.0, 0.5, 7.0]), ramp_opacity, grey)),
         Case(
             "the lecture's CT function at the tissues' values",
-            (np.array([0.0, 15.0, 30.0, 65.0, 115.0, 130.0, 200.0, 255.0]), _CT_OPACITY, _CT_COLOR),
+            (
+                np.array([0.0, 15.0, 30.0, 65.0, 115.0, 130.0, 200.0, 255.0]),
+                ct.opacity_points,
+                ct.color_points,
+            ),
         ),
-        Case("the CT function on phantom samples", (_phantom_values(40, 0), _CT_OPACITY, _CT_COLOR)),
+        Case(
+            "the CT function on phantom samples", (_phantom_values(40, 0), ct.opacity_points, ct.color_points)
+        ),
         Case(
             "opacity and colour with different control values",
             (
