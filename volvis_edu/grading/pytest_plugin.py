@@ -19,6 +19,7 @@ import hashlib
 import json
 import os
 import time
+from collections.abc import Iterator
 from pathlib import Path
 
 import pytest
@@ -34,8 +35,8 @@ _STATE_KEY = pytest.StashKey[dict]()
 
 
 SEED_FILE_ONCE_ENV = "VOLVIS_EDU_SEED_FILE_ONCE"  # set by the grader: delete the seed file once read
-_UNREAD = object()
-_seed = _UNREAD
+_seed: int | None = None
+_seed_read = False
 
 
 def grading_seed() -> int | None:
@@ -46,8 +47,8 @@ def grading_seed() -> int | None:
     so the worker started later finds it neither on disk nor in any environment. A seed file
     that group or others may read is refused (``chmod 600`` it).
     """
-    global _seed
-    if _seed is not _UNREAD:
+    global _seed, _seed_read
+    if _seed_read:
         return _seed
     text = os.environ.pop(SEED_ENV, None)
     path = os.environ.pop(SEED_FILE_ENV, None)
@@ -66,6 +67,7 @@ def grading_seed() -> int | None:
             _seed = int(text)
         except ValueError:
             _seed = int.from_bytes(hashlib.sha256(text.encode()).digest()[:8], "little")
+    _seed_read = True
     return _seed
 
 
@@ -152,7 +154,7 @@ def _solution_path(lesson: str) -> Path:
 
 
 @pytest.fixture(scope="module")
-def graded(request) -> Graded:
+def graded(request) -> Iterator[Graded]:
     lesson = getattr(request.module, "LESSON", None)
     if lesson is None:
         raise pytest.UsageError(f"{request.module.__name__} must set LESSON = 'NN'")
@@ -272,10 +274,11 @@ def _check_every_exercise_has_a_test(items) -> None:
     The module's tests are read from the module itself, not from the items selected, so that
     ``-k`` or a node id still work.
     """
-    modules = {getattr(item, "module", None) for item in items}
+    # A doctest item has no module.
+    modules = {module for item in items if (module := getattr(item, "module", None)) is not None}
     for module in modules:
         lesson = getattr(module, "LESSON", None)
-        if lesson is None:  # not a grader module (or a doctest item, which has no module)
+        if lesson is None:  # not a grader module
             continue
         tested = {ex.id for ex in _module_exercises(module)}
         in_graders = Path(getattr(module, "__file__", "") or ".").parent.name == "graders"
