@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 
 from ..compare import close, exact
-from ..exercise import Case, Exercise, Mistake, Rule
+from ..exercise import Case, Exercise, Mistake, Rule, variant
 from ..registry import register
 
 # ---------------------------------------------------------------------------------------------
@@ -295,6 +295,21 @@ def locate_cell(xs, ys, zs, points):
     return out
 """
 
+# The same, vectorised over the points (per axis: one searchsorted): the base of the mistakes below.
+_LOCATE_VECTORISED = """
+def locate_cell(xs, ys, zs, points):
+    points = np.asarray(points, float)
+    out = np.zeros((len(points), 3), dtype=int)
+    inside = np.ones(len(points), bool)
+    for axis, c in enumerate((xs, ys, zs)):
+        p = points[:, axis]
+        out[:, axis] = np.clip(np.searchsorted(c, p, side='right') - 1, 0, len(c) - 2)
+        inside &= (p >= c[0]) & (p <= c[-1])
+    out[~inside] = -1
+    return out
+"""
+_SEARCH = "        out[:, axis] = np.clip(np.searchsorted(c, p, side='right') - 1, 0, len(c) - 2)\n"
+
 register(
     Exercise(
         id="00.locate_cell",
@@ -310,36 +325,20 @@ register(
         mistakes=[
             Mistake(
                 "faces to the cell below",
-                """
-def locate_cell(xs, ys, zs, points):
-    points = np.asarray(points, float)
-    out = np.zeros((len(points), 3), dtype=int)
-    inside = np.ones(len(points), bool)
-    for axis, c in enumerate((xs, ys, zs)):
-        p = points[:, axis]
-        out[:, axis] = np.clip(np.searchsorted(c, p) - 1, 0, len(c) - 2)
-        inside &= (p >= c[0]) & (p <= c[-1])
-    out[~inside] = -1
-    return out
-""",
+                variant(_LOCATE_VECTORISED, ("np.searchsorted(c, p, side='right')", "np.searchsorted(c, p)")),
                 "a point on an inner face c[i] belongs to the cell ABOVE it (cell i, whose lower face it "
                 "is on): np.searchsorted(c, p, side='right') - 1, not the default side='left'",
             ),
             Mistake(
                 "uniform spacing assumed",
-                """
-def locate_cell(xs, ys, zs, points):
-    points = np.asarray(points, float)
-    out = np.zeros((len(points), 3), dtype=int)
-    inside = np.ones(len(points), bool)
-    for axis, c in enumerate((xs, ys, zs)):
-        p = points[:, axis]
-        i = np.floor((p - c[0]) / (c[1] - c[0])).astype(int)
-        out[:, axis] = np.clip(i, 0, len(c) - 2)
-        inside &= (p >= c[0]) & (p <= c[-1])
-    out[~inside] = -1
-    return out
-""",
+                variant(
+                    _LOCATE_VECTORISED,
+                    (
+                        _SEARCH,
+                        "        i = np.floor((p - c[0]) / (c[1] - c[0])).astype(int)\n"
+                        "        out[:, axis] = np.clip(i, 0, len(c) - 2)\n",
+                    ),
+                ),
                 "floor((p - c[0]) / h) only works when all cells have the same width; a rectilinear grid's "
                 "cells differ, so search the coordinate list (np.searchsorted)",
             ),
@@ -392,24 +391,19 @@ def locate_cell(xs, ys, zs, points):
             ),
             Mistake(
                 "nearest sample",
-                """
-def locate_cell(xs, ys, zs, points):
-    points = np.asarray(points, float)
-    out = np.zeros((len(points), 3), dtype=int)
-    inside = np.ones(len(points), bool)
-    for axis, c in enumerate((xs, ys, zs)):
-        c = np.asarray(c, float)
-        p = points[:, axis]
-        out[:, axis] = np.abs(c[None, :] - p[:, None]).argmin(axis=1)
-        inside &= (p >= c[0]) & (p <= c[-1])
-    out[~inside] = -1
-    return out
-""",
+                variant(
+                    _LOCATE_VECTORISED,
+                    (
+                        "        p = points[:, axis]\n",
+                        "        c = np.asarray(c, float)\n        p = points[:, axis]\n",
+                    ),
+                    (_SEARCH, "        out[:, axis] = np.abs(c[None, :] - p[:, None]).argmin(axis=1)\n"),
+                ),
                 "that is the index of the nearest sample; the cell is the one whose lower corner is the "
                 "last coordinate <= the point (cell i spans [c[i], c[i+1]])",
             ),
         ],
-        alternatives=[_LOCATE_CORRECT],
+        alternatives=[_LOCATE_CORRECT, _LOCATE_VECTORISED],
         rules=[
             Rule(
                 "cell i holds c[i] <= p < c[i+1]: search the coordinates, the spacing varies",

@@ -303,20 +303,9 @@ def _banded_hidden(rng):
     return cases
 
 
-_BANDED_COLOURS_CORRECT = """
-def apply_colour_table(values, vmin, vmax, positions, colours):
-    values = np.asarray(values, float)
-    out = np.zeros(values.shape + (3,))
-    for index in np.ndindex(values.shape):
-        t = (values[index] - vmin) / (vmax - vmin)
-        t = min(max(t, 0.0), 1.0)
-        k = 0
-        while k < len(positions) - 2 and t > positions[k + 1]:
-            k += 1
-        w = (t - positions[k]) / (positions[k + 1] - positions[k])
-        out[index] = [(1 - w) * colours[k][c] + w * colours[k + 1][c] for c in range(3)]
-    return out
-
+_BANDED_COLOURS_CORRECT = (
+    _APPLY_COLOUR_TABLE_CORRECT
+    + """
 def banded_colours(values, vmin, vmax, n_bands, positions, colours):
     values = np.asarray(values, float)
     width = (vmax - vmin) / n_bands
@@ -324,6 +313,7 @@ def banded_colours(values, vmin, vmax, n_bands, positions, colours):
     band = np.clip(band, 0, n_bands - 1)
     return apply_colour_table(band / (n_bands - 1), 0, 1, positions, colours)
 """
+)
 
 register(
     Exercise(

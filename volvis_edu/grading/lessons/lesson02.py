@@ -391,21 +391,9 @@ def _sample_picture(case, answer, expected):
     return fig
 
 
-_SAMPLE_PLANE_CORRECT = """
-def plane_points(point, normal, up, size, resolution):
-    n = np.array(normal, float) / math.sqrt(sum(c * c for c in normal))
-    a = np.array(up, float)
-    v = a - (a @ n) * n
-    v /= math.sqrt(v @ v)
-    u = np.array([v[1] * n[2] - v[2] * n[1], v[2] * n[0] - v[0] * n[2], v[0] * n[1] - v[1] * n[0]])
-    out = np.zeros((resolution[0], resolution[1], 3))
-    for i in range(resolution[0]):
-        for j in range(resolution[1]):
-            s = -size[0] / 2 + i * size[0] / (resolution[0] - 1)
-            t = -size[1] / 2 + j * size[1] / (resolution[1] - 1)
-            out[i, j] = np.array(point, float) + s * u + t * v
-    return out
-
+_SAMPLE_PLANE_CORRECT = (
+    _PLANE_POINTS_CORRECT
+    + """
 def sample_plane(data, origin, spacing, point, normal, up, size, resolution):
     data = np.asarray(data, float)
     pts = plane_points(point, normal, up, size, resolution)
@@ -423,6 +411,7 @@ def sample_plane(data, origin, spacing, point, normal, up, size, resolution):
             out[a, b] = c[0] * (1 - w[2]) + c[1] * w[2]
     return out
 """
+)
 
 # The NumPy-style plane_points of exercise 1 and a NumPy-style sample_plane: the base of mistakes below.
 _SAMPLE_PLANE_NUMPY = (

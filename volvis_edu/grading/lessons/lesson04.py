@@ -94,25 +94,13 @@ def cube_index(corners, iso):
             ),
             Mistake(
                 "strict comparison",
-                """
-ORDER = [(0, 0, 0), (1, 0, 0), (1, 1, 0), (0, 1, 0), (0, 0, 1), (1, 0, 1), (1, 1, 1), (0, 1, 1)]
-
-def cube_index(corners, iso):
-    c = np.asarray(corners)
-    return sum(1 << n for n, (a, b, d) in enumerate(ORDER) if c[a, b, d] > iso)
-""",
+                variant(_CUBE_INDEX_CORRECT, ("c[a, b, d] >= iso", "c[a, b, d] > iso")),
                 "a corner whose value equals the iso-value must count as above (>=), not below: otherwise "
                 "two neighbouring cells can classify the same sample differently",
             ),
             Mistake(
                 "bits of the corners below",
-                """
-ORDER = [(0, 0, 0), (1, 0, 0), (1, 1, 0), (0, 1, 0), (0, 0, 1), (1, 0, 1), (1, 1, 1), (0, 1, 1)]
-
-def cube_index(corners, iso):
-    c = np.asarray(corners)
-    return sum(1 << n for n, (a, b, d) in enumerate(ORDER) if c[a, b, d] < iso)
-""",
+                variant(_CUBE_INDEX_CORRECT, ("c[a, b, d] >= iso", "c[a, b, d] < iso")),
                 "you set the bits of the corners BELOW the iso-value; set bit n when corner n is >= iso "
                 "(your answer is the complement, 255 - index)",
             ),
@@ -220,11 +208,7 @@ def edge_vertex(p0, p1, v0, v1, iso):
             ),
             Mistake(
                 "no subtraction",
-                """
-def edge_vertex(p0, p1, v0, v1, iso):
-    p0, p1 = np.asarray(p0, float), np.asarray(p1, float)
-    return p0 + iso / v1 * (p1 - p0)
-""",
+                variant(_EDGE_VERTEX_CORRECT, ("(iso - v0) / (v1 - v0)", "iso / v1")),
                 "the fraction is (iso - v0) / (v1 - v0), seed 003's x = i + (v - D(i)) / (D(i+1) - D(i)): "
                 "subtract v0 above and below the line",
             ),
@@ -238,10 +222,9 @@ def edge_vertex(p0, p1, v0, v1, iso):
             ),
             Mistake(
                 "end points used as given",
-                """
-def edge_vertex(p0, p1, v0, v1, iso):
-    return p0 + (iso - v0) / (v1 - v0) * (p1 - p0)
-""",
+                variant(
+                    _EDGE_VERTEX_CORRECT, ("    p0, p1 = np.asarray(p0, float), np.asarray(p1, float)\n", "")
+                ),
                 expect="np.asarray",
             ),
         ],

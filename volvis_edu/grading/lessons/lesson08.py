@@ -310,25 +310,13 @@ def eikonal_update_2d(tx, ty, h):
             ),
             Mistake(
                 "smaller root",
-                """
-def eikonal_update_2d(tx, ty, h):
-    a, b = sorted((tx, ty))
-    if b - a >= h:
-        return a + h
-    return 0.5 * (a + b - math.sqrt(2 * h * h - (a - b) ** 2))
-""",
+                variant(_EIKONAL_UPDATE_2D_CORRECT, ("a + b + math.sqrt", "a + b - math.sqrt")),
                 "take the larger root, (tx + ty + sqrt(2h^2 - (tx - ty)^2)) / 2: the front arrives after "
                 "it has passed both neighbours",
             ),
             Mistake(
                 "h left out of the quadratic",
-                """
-def eikonal_update_2d(tx, ty, h):
-    a, b = sorted((tx, ty))
-    if b - a >= h:
-        return a + h
-    return 0.5 * (a + b + math.sqrt(2 - (a - b) ** 2))
-""",
+                variant(_EIKONAL_UPDATE_2D_CORRECT, ("2 * h * h - (a - b)", "2 - (a - b)")),
                 "the quadratic is ((T - tx)/h)^2 + ((T - ty)/h)^2 = 1, so the discriminant is "
                 "2h^2 - (tx - ty)^2, not 2 - (tx - ty)^2",
             ),
@@ -398,13 +386,9 @@ def _march_hidden(rng):
     return cases
 
 
-_FAST_MARCH_2D_CORRECT = """
-def eikonal_update_2d(tx, ty, h):
-    a, b = sorted((tx, ty))
-    if b - a >= h:
-        return a + h
-    return 0.5 * (a + b + math.sqrt(2 * h * h - (a - b) ** 2))
-
+_FAST_MARCH_2D_CORRECT = (
+    _EIKONAL_UPDATE_2D_CORRECT
+    + """
 import heapq
 
 def fast_march_2d(initial, h):
@@ -435,6 +419,7 @@ def fast_march_2d(initial, h):
         around(i, j)
     return T
 """
+)
 
 register(
     Exercise(
@@ -469,7 +454,7 @@ register(
                 variant(
                     _FAST_MARCH_2D_CORRECT,
                     (
-                        "def eikonal_update_2d(tx, ty, h):\n    a, b = sorted((tx, ty))\n    if b - a >= h:\n        return a + h\n    return 0.5 * (a + b + math.sqrt(2 * h * h - (a - b) ** 2))\n",
+                        _EIKONAL_UPDATE_2D_CORRECT.lstrip("\n"),  # no update: steps of h and sqrt(2) h
                         "",
                     ),
                     (
@@ -504,13 +489,8 @@ register(
             ),
             Mistake(
                 "start values in the heap",
-                """
-def eikonal_update_2d(tx, ty, h):
-    a, b = sorted((tx, ty))
-    if b - a >= h:
-        return a + h
-    return 0.5 * (a + b + math.sqrt(2 * h * h - (a - b) ** 2))
-
+                _EIKONAL_UPDATE_2D_CORRECT
+                + """
 import heapq
 
 def fast_march_2d(initial, h):
@@ -600,43 +580,9 @@ def _sign_hidden(rng):
     ]
 
 
-_SIGNED_DISTANCE_FROM_MASK_CORRECT = """
-def eikonal_update_2d(tx, ty, h):
-    a, b = sorted((tx, ty))
-    if b - a >= h:
-        return a + h
-    return 0.5 * (a + b + math.sqrt(2 * h * h - (a - b) ** 2))
-
-import heapq
-
-def fast_march_2d(initial, h):
-    T = np.array(initial, dtype=float)
-    n, m = T.shape
-    known = np.isfinite(T)
-    heap = []
-    def neighbours(i, j):
-        return [(a, b) for a, b in ((i-1, j), (i+1, j), (i, j-1), (i, j+1)) if 0 <= a < n and 0 <= b < m]
-    def recompute(i, j):
-        tx = min([T[a, j] for a in (i - 1, i + 1) if 0 <= a < n and known[a, j]], default=math.inf)
-        ty = min([T[i, b] for b in (j - 1, j + 1) if 0 <= b < m and known[i, b]], default=math.inf)
-        return eikonal_update_2d(tx, ty, h)
-    def around(i, j):
-        for a, b in neighbours(i, j):
-            if not known[a, b]:
-                t = recompute(a, b)
-                if t < T[a, b]:
-                    T[a, b] = t
-                    heapq.heappush(heap, (t, a, b))
-    for i, j in zip(*np.nonzero(known)):
-        around(i, j)
-    while heap:
-        t, i, j = heapq.heappop(heap)
-        if known[i, j]:
-            continue
-        known[i, j] = True
-        around(i, j)
-    return T
-
+_SIGNED_DISTANCE_FROM_MASK_CORRECT = (
+    _FAST_MARCH_2D_CORRECT
+    + """
 def signed_distance_from_mask(mask, h):
     mask = np.asarray(mask, bool)
     n, m = mask.shape
@@ -653,6 +599,7 @@ def signed_distance_from_mask(mask, h):
     T = fast_march_2d(start, h)
     return np.where(mask, -T, T)
 """
+)
 
 register(
     Exercise(

@@ -94,6 +94,31 @@ def label_components(mask):
     return labels
 """
 
+# The same flood fill written per axis and step (a stack, np.nonzero's C order): the base of the
+# mistakes below that step off the grid or renumber.
+_LABEL_BY_AXES = """
+def label_components(mask):
+    mask = np.asarray(mask, dtype=bool)
+    labels = np.zeros(mask.shape, dtype=int)
+    current = 0
+    for start in zip(*np.nonzero(mask)):
+        if labels[start]:
+            continue
+        current += 1
+        labels[start] = current
+        todo = [start]
+        while todo:
+            here = todo.pop()
+            for axis in range(3):
+                for step in (-1, 1):
+                    n = list(here)
+                    n[axis] += step
+                    if 0 <= n[axis] < mask.shape[axis] and mask[tuple(n)] and not labels[tuple(n)]:
+                        labels[tuple(n)] = current
+                        todo.append(tuple(n))
+    return labels
+"""
+
 _NEIGHBOURS_6 = "((1, 0, 0), (-1, 0, 0), (0, 1, 0), (0, -1, 0), (0, 0, 1), (0, 0, -1))"
 _NEIGHBOURS_26 = (
     "[(x, y, z) for x in (-1, 0, 1) for y in (-1, 0, 1) for z in (-1, 0, 1) if (x, y, z) != (0, 0, 0)]"
@@ -121,29 +146,20 @@ register(
             ),
             Mistake(
                 "wraps around",
-                """
-def label_components(mask):
-    mask = np.asarray(mask, dtype=bool)
-    labels = np.zeros(mask.shape, dtype=int)
-    current = 0
-    for start in zip(*np.nonzero(mask)):
-        if labels[start]:
-            continue
-        current += 1
-        labels[start] = current
-        todo = [start]
-        while todo:
-            here = todo.pop()
-            for axis in range(3):
-                for step in (-1, 1):
-                    n = list(here)
-                    n[axis] = (n[axis] + step) % mask.shape[axis]
-                    n = tuple(n)
-                    if mask[n] and not labels[n]:
-                        labels[n] = current
-                        todo.append(n)
-    return labels
-""",
+                variant(
+                    _LABEL_BY_AXES,
+                    (
+                        "                    n[axis] += step\n"
+                        "                    if 0 <= n[axis] < mask.shape[axis] and mask[tuple(n)] and not labels[tuple(n)]:\n"
+                        "                        labels[tuple(n)] = current\n"
+                        "                        todo.append(tuple(n))\n",
+                        "                    n[axis] = (n[axis] + step) % mask.shape[axis]\n"
+                        "                    n = tuple(n)\n"
+                        "                    if mask[n] and not labels[n]:\n"
+                        "                        labels[n] = current\n"
+                        "                        todo.append(n)\n",
+                    ),
+                ),
                 "index -1 is the LAST voxel in Python, and a modulo wraps around too: a voxel on one face of "
                 "the grid is not next to the opposite face; skip neighbours outside 0 <= index < shape",
             ),
@@ -180,31 +196,16 @@ def label_components(mask):
             ),
             Mistake(
                 "numbered by size",
-                """
-def label_components(mask):
-    mask = np.asarray(mask, dtype=bool)
-    labels = np.zeros(mask.shape, dtype=int)
-    current = 0
-    for start in zip(*np.nonzero(mask)):
-        if labels[start]:
-            continue
-        current += 1
-        labels[start] = current
-        todo = [start]
-        while todo:
-            here = todo.pop()
-            for axis in range(3):
-                for step in (-1, 1):
-                    n = list(here)
-                    n[axis] += step
-                    if 0 <= n[axis] < mask.shape[axis] and mask[tuple(n)] and not labels[tuple(n)]:
-                        labels[tuple(n)] = current
-                        todo.append(tuple(n))
-    sizes = np.bincount(labels.ravel())[1:]
-    rank = np.zeros(current + 1, dtype=int)
-    rank[1:][np.argsort(-sizes, kind="stable")] = np.arange(1, current + 1)
-    return rank[labels]
-""",
+                variant(
+                    _LABEL_BY_AXES,
+                    (
+                        "    return labels\n",
+                        "    sizes = np.bincount(labels.ravel())[1:]\n"
+                        "    rank = np.zeros(current + 1, dtype=int)\n"
+                        '    rank[1:][np.argsort(-sizes, kind="stable")] = np.arange(1, current + 1)\n'
+                        "    return rank[labels]\n",
+                    ),
+                ),
                 "the components are right but numbered by size; number them in the order of their first voxel "
                 "in C order, as np.nonzero lists the voxels",
             ),
@@ -235,7 +236,7 @@ def label_components(mask):
                 "(for i: for j: for k:), the order of np.nonzero",
             ),
         ],
-        alternatives=[_LABEL_CORRECT],
+        alternatives=[_LABEL_CORRECT, _LABEL_BY_AXES],
         generic_hint="labels = zeros; for each set voxel in C order not labelled yet: a new label, then a "
         "flood fill (a stack or a queue) over the 6 face neighbours inside the grid that are set and unlabelled",
         rules=[
