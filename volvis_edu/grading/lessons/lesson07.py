@@ -265,6 +265,22 @@ def shell_faces(solid):
     return np.array(faces, dtype=int).reshape(-1, 5)
 """
 
+# The same per face step by step, as many students write it: the base of the mistakes below.
+_SHELL_BY_STEPS = """
+def shell_faces(solid):
+    solid = np.asarray(solid, dtype=bool)
+    faces = []
+    for i, j, k in np.argwhere(solid):
+        for axis in range(3):
+            for step in (-1, 1):
+                n = [i, j, k]
+                n[axis] += step
+                if not 0 <= n[axis] < solid.shape[axis] or not solid[tuple(n)]:
+                    faces.append((i, j, k, axis, step))
+    return np.array(faces).reshape(-1, 5)
+"""
+_OUTSIDE_OR_EMPTY = "if not 0 <= n[axis] < solid.shape[axis] or not solid[tuple(n)]:"
+
 register(
     Exercise(
         id="07.shell_faces",
@@ -295,37 +311,20 @@ def shell_faces(solid):
             ),
             Mistake(
                 "border faces missing",
-                """
-def shell_faces(solid):
-    solid = np.asarray(solid, dtype=bool)
-    faces = []
-    for i, j, k in np.argwhere(solid):
-        for axis in range(3):
-            for step in (-1, 1):
-                n = [i, j, k]
-                n[axis] += step
-                if 0 <= n[axis] < solid.shape[axis] and not solid[tuple(n)]:
-                    faces.append((i, j, k, axis, step))
-    return np.array(faces).reshape(-1, 5)
-""",
+                variant(
+                    _SHELL_BY_STEPS,
+                    (_OUTSIDE_OR_EMPTY, "if 0 <= n[axis] < solid.shape[axis] and not solid[tuple(n)]:"),
+                ),
                 "the faces on the border of the grid are missing: outside the grid nothing is solid, so a "
                 "solid cell on the border needs its outer face too, or the shell has holes",
             ),
             Mistake(
                 "from the empty side",
-                """
-def shell_faces(solid):
-    solid = np.asarray(solid, dtype=bool)
-    faces = []
-    for i, j, k in np.argwhere(~solid):
-        for axis in range(3):
-            for step in (-1, 1):
-                n = [i, j, k]
-                n[axis] += step
-                if 0 <= n[axis] < solid.shape[axis] and solid[tuple(n)]:
-                    faces.append((i, j, k, axis, step))
-    return np.array(faces).reshape(-1, 5)
-""",
+                variant(
+                    _SHELL_BY_STEPS,
+                    ("np.argwhere(solid)", "np.argwhere(~solid)"),
+                    (_OUTSIDE_OR_EMPTY, "if 0 <= n[axis] < solid.shape[axis] and solid[tuple(n)]:"),
+                ),
                 "you described each face from the empty cell; give the solid cell and the step from it "
                 "toward its empty neighbour (that is also the outward normal)",
             ),
@@ -351,23 +350,14 @@ def shell_faces(solid):
             ),
             Mistake(
                 "negative index wraps around",
-                """
-def shell_faces(solid):
-    solid = np.asarray(solid, dtype=bool)
-    faces = []
-    for i, j, k in np.argwhere(solid):
-        for axis in range(3):
-            for step in (-1, 1):
-                n = [i, j, k]
-                n[axis] += step
-                if n[axis] == solid.shape[axis] or not solid[tuple(n)]:
-                    faces.append((i, j, k, axis, step))
-    return np.array(faces).reshape(-1, 5)
-""",
+                variant(
+                    _SHELL_BY_STEPS,
+                    (_OUTSIDE_OR_EMPTY, "if n[axis] == solid.shape[axis] or not solid[tuple(n)]:"),
+                ),
                 expect="outside the grid or not solid",
             ),
         ],
-        alternatives=[_SHELL_FACES_CORRECT],
+        alternatives=[_SHELL_FACES_CORRECT, _SHELL_BY_STEPS],
         generic_hint="for each solid cell and each of the 6 directions (axis 0, 1, 2; step -1, +1), look at "
         "the neighbour; emit (i, j, k, axis, step) when it is outside the grid or not solid",
         error_hints=[
