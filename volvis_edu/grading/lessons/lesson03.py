@@ -342,6 +342,14 @@ def decide_ambiguous(f0, f1, f2, f3, iso):
     return (f0 * f2 - f1 * f3) / (f0 + f2 - f1 - f3) >= 0
 """
 
+# Unshifted, as most students write it: the base of the mistakes below.
+_DECIDE_BY_SADDLE = """
+def decide_ambiguous(f0, f1, f2, f3, iso):
+    f0, f1, f2, f3 = (np.asarray(f, float) for f in (f0, f1, f2, f3))
+    saddle = (f0 * f2 - f1 * f3) / (f0 + f2 - f1 - f3)
+    return saddle >= iso
+"""
+
 register(
     Exercise(
         id="03.decide_ambiguous",
@@ -385,23 +393,19 @@ def decide_ambiguous(f0, f1, f2, f3, iso):
             ),
             Mistake(
                 "comparison reversed",
-                """
-def decide_ambiguous(f0, f1, f2, f3, iso):
-    f0, f1, f2, f3 = (np.asarray(f, float) for f in (f0, f1, f2, f3))
-    saddle = (f0 * f2 - f1 * f3) / (f0 + f2 - f1 - f3)
-    return saddle <= iso
-""",
+                variant(_DECIDE_BY_SADDLE, ("saddle >= iso", "saddle <= iso")),
                 "every decision of this case is the opposite of the right one: the above corners are joined "
                 "when the saddle value is ABOVE (>=) the iso-value",
             ),
             Mistake(
                 "adjacent corners paired",
-                """
-def decide_ambiguous(f0, f1, f2, f3, iso):
-    f0, f1, f2, f3 = (np.asarray(f, float) for f in (f0, f1, f2, f3))
-    saddle = (f0 * f1 - f2 * f3) / (f0 + f1 - f2 - f3)
-    return saddle >= iso
-""",
+                variant(
+                    _DECIDE_BY_SADDLE,
+                    (
+                        "(f0 * f2 - f1 * f3) / (f0 + f2 - f1 - f3)",
+                        "(f0 * f1 - f2 * f3) / (f0 + f1 - f2 - f3)",
+                    ),
+                ),
                 "the saddle value pairs opposite corners: f0 with f2 and f1 with f3, "
                 "(f0 f2 - f1 f3) / (f0 + f2 - f1 - f3)",
             ),
@@ -432,7 +436,7 @@ def decide_ambiguous(f0, f1, f2, f3, iso):
                 "not the sum of all four corners",
             ),
         ],
-        alternatives=[_DECIDE_AMBIGUOUS_CORRECT],
+        alternatives=[_DECIDE_AMBIGUOUS_CORRECT, _DECIDE_BY_SADDLE],
         rules=[
             Rule(
                 "a saddle value equal to iso joins the above corners (>=)",
