@@ -62,6 +62,15 @@ def trilinear_cell(corners, u, v, w):
     return total
 """
 
+# One sum over the eight corners, as many students write it: the base of the mistakes below.
+_TRILINEAR_BY_SUM = """
+def trilinear_cell(corners, u, v, w):
+    c = np.asarray(corners, float)
+    return sum(c[a, b, d] * (u if a else 1 - u) * (v if b else 1 - v) * (w if d else 1 - w)
+               for a in (0, 1) for b in (0, 1) for d in (0, 1))
+"""
+_WEIGHTS = "(u if a else 1 - u) * (v if b else 1 - v) * (w if d else 1 - w)"
+
 register(
     Exercise(
         id="00.trilinear_cell",
@@ -77,23 +86,19 @@ register(
         mistakes=[
             Mistake(
                 "weights swapped",
-                """
-def trilinear_cell(corners, u, v, w):
-    c = np.asarray(corners, float)
-    return sum(c[a, b, d] * (1 - u if a else u) * (1 - v if b else v) * (1 - w if d else w)
-               for a in (0, 1) for b in (0, 1) for d in (0, 1))
-""",
+                variant(
+                    _TRILINEAR_BY_SUM,
+                    (_WEIGHTS, "(1 - u if a else u) * (1 - v if b else v) * (1 - w if d else w)"),
+                ),
                 "the weights are swapped: the corner at a = 1 gets weight u and the one at a = 0 gets "
                 "1 - u (a corner's weight grows as the point moves toward it)",
             ),
             Mistake(
                 "axes mixed up",
-                """
-def trilinear_cell(corners, u, v, w):
-    c = np.asarray(corners, float)
-    return sum(c[a, b, d] * (w if a else 1 - w) * (v if b else 1 - v) * (u if d else 1 - u)
-               for a in (0, 1) for b in (0, 1) for d in (0, 1))
-""",
+                variant(
+                    _TRILINEAR_BY_SUM,
+                    (_WEIGHTS, "(w if a else 1 - w) * (v if b else 1 - v) * (u if d else 1 - u)"),
+                ),
                 "u, v, w are applied to the wrong axes: u belongs to the first index of corners "
                 "(x), v to the second (y), w to the third (z)",
             ),
@@ -135,7 +140,7 @@ def trilinear_cell(corners, u, v, w):
                 "with product weights such as u (1 - v) w, so it has the cross terms uv, vw, uw and uvw",
             ),
         ],
-        alternatives=[_TRILINEAR_CELL_CORRECT],
+        alternatives=[_TRILINEAR_CELL_CORRECT, _TRILINEAR_BY_SUM],
         generic_hint="write the value as a sum over the 8 corners of corners[a, b, c] times a weight that is "
         "u or 1 - u along x (and likewise v, w): the weights must sum to 1",
         rules=[
