@@ -286,7 +286,9 @@ def _circle(k, radius=1.0, centre=(0.0, 0.0), phase=0.0, squash=1.0):
 
 
 def _star(rng, k):
-    t = np.sort(rng.uniform(0, 2 * np.pi, k))
+    # Jittered even angles: every gap under pi, so the star runs counter-clockwise round its
+    # centre as the lesson's contours do, and the greedy rule never fans one point to a whole contour.
+    t = 2 * np.pi * (np.arange(k) + rng.uniform(-0.35, 0.35, k)) / k
     r = rng.uniform(0.6, 1.4, k)
     return np.column_stack([r * np.cos(t), r * np.sin(t)]) + rng.normal(0, 0.1, 2)
 
@@ -329,7 +331,7 @@ def _join_hidden(rng):
     cases = [
         Case(
             f"random star contours {k}",
-            _aligned(_star(rng, int(rng.integers(3, 14))), _star(rng, int(rng.integers(3, 14)))),
+            _aligned(_star(rng, int(rng.integers(4, 14))), _star(rng, int(rng.integers(4, 14)))),
         )
         for k in range(3)
     ]
