@@ -617,8 +617,6 @@ def _move_slider(cell, lab: Lab) -> tuple[str, str, str]:
 
 def _check_widgets(page, lab: Lab, dirs: list[Path], tag: str) -> list[str]:
     """Every widget cell renders; the first slider of each changes its output. One line per cell."""
-    from playwright.sync_api import Error as PlaywrightError
-
     cells = page.locator(CODE_CELLS).filter(has=page.locator(".jupyter-widgets"))
     found = []
     for k in range(cells.count()):
@@ -639,15 +637,15 @@ def _check_widgets(page, lab: Lab, dirs: list[Path], tag: str) -> list[str]:
         views = cell.locator("iframe")
         before = cell.evaluate(JS_CELL_OUTPUT)
         before_view = views.first.screenshot() if views.count() else b""
+        if views.count():  # marked, to tell after the move whether it is still the same view
+            views.first.evaluate("f => { f.dataset.volvisBefore = '1'; }")
         label, r0, r1 = _move_slider(cell, lab)
 
         def changed(cell=cell, views=views, before=before, before_view=before_view) -> bool:
             if cell.evaluate(JS_CELL_OUTPUT) != before:
                 return True
-            try:
-                return bool(views.count()) and views.first.screenshot() != before_view
-            except PlaywrightError:  # the view was replaced while we looked: the output changed
-                return True
+            # a 3D view is redrawn in place (viz.lessons.LiveView): the same iframe, a new picture
+            return bool(views.count()) and views.first.screenshot() != before_view
 
         try:
             _wait_for(changed, WIDGET_S, "its output to change", interval=1)
@@ -661,6 +659,12 @@ def _check_widgets(page, lab: Lab, dirs: list[Path], tag: str) -> list[str]:
             outcome = "readout moved; output unchanged as it says 'not implemented' (exercise not written)"
         _settle(lab)
         assert "Loading widget" not in (cell.text_content() or ""), f"{where} shows 'Loading widget' again"
+        if before_view:
+            # A new plotter per move means a new trame view and websocket each time: flicker, and
+            # now and then a view that loses its connection. Build the view once (LiveView).
+            assert views.count() == 1 and views.first.evaluate("f => f.dataset.volvisBefore") == "1", (
+                f"{where}: moving {label!r} replaced its 3D view by a new one instead of redrawing it"
+            )
         _save(cell, f"{tag}-widget-{k + 1}.png", dirs)
         found.append(f"{where}: slider {label!r} {r0} -> {r1}: {outcome}")
     return found
@@ -705,23 +709,7 @@ def _check_views(page, dirs: list[Path], tag: str) -> list[str]:
 
 @pytest.mark.parametrize("lab", LESSONS, ids=[p.stem for p in LESSONS], indirect=True)
 def test_lesson_in_jupyterlab(lab: Lab, tmp_path: Path, screenshot_dirs: list[Path]):
-    # A trame view redrawn inside an ipywidgets Output now and then loses its websocket to the
-    # old view's closing one (seen once in 27 lesson runs, in lesson 04's case browser): run the
-    # lesson once more in a fresh browser before calling it broken, as test_notebooks does for
-    # a lost kernel reply. The first failure is printed, so a flaky lesson stays visible.
-    try:
-        _lesson_in_jupyterlab(lab, tmp_path / "attempt-1", screenshot_dirs)
-    except Exception as first:  # an assertion or a Playwright timeout
-        print(f"FIRST ATTEMPT FAILED, running {lab.notebook} once more: {first}")
-        lab.shut_kernels_down()
-        shutil.copy2(REPO / "lessons" / lab.notebook, lab.root / lab.notebook)  # without attempt 1's outputs
-        _lesson_in_jupyterlab(lab, tmp_path / "attempt-2", screenshot_dirs)
-
-
-def _lesson_in_jupyterlab(lab: Lab, tmp_path: Path, screenshot_dirs: list[Path]) -> None:
     from playwright.sync_api import sync_playwright
-
-    tmp_path.mkdir(parents=True, exist_ok=True)
 
     tag = f"lesson{lab.notebook[:2]}"
     started = time.monotonic()

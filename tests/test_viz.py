@@ -114,3 +114,68 @@ def test_tissue_tf_is_a_plateau_per_tissue_and_air_is_clear():
     np.testing.assert_allclose(tf.color(np.array([150.0]))[0], [1.0, 0.0, 0.0])
     with pytest.raises(ValueError, match="color"):
         hex_to_rgb("red")
+
+
+def _recording_display(monkeypatch) -> list:
+    import IPython.display
+
+    shown = []
+    monkeypatch.setattr(IPython.display, "display", shown.append)
+    monkeypatch.setattr(IPython.display, "clear_output", lambda wait=False: None)
+    return shown
+
+
+def test_live_view_redraws_one_plotter_with_its_actors_replaced_by_name(monkeypatch):
+    import pyvista as pv
+
+    from volvis_edu.viz.lessons import LiveView
+
+    shown = _recording_display(monkeypatch)
+    plotter = pv.Plotter(off_screen=True, window_size=(80, 60))
+    window = plotter.render_window
+    view = LiveView(plotter, backend="static")
+    plotter.camera_position = [(0, -6, 0), (0, 0, 0), (0, 0, 1)]
+    view.mesh("ball", pv.Sphere(radius=0.3), color="red")
+    view.text("caption", "small")
+    view.refresh()
+    view.mesh("ball", pv.Sphere(radius=1.5), color="red")  # replaces the small one
+    view.text("caption", "large")
+    view.refresh()
+    assert sorted(plotter.actors) == ["ball", "caption"]
+    assert view.plotter.render_window is window  # the same window: no new plotter
+    small, large = ((np.asarray(p)[..., 0] > 150) & (np.asarray(p)[..., 1] < 80) for p in shown)  # red pixels
+    assert large.sum() > 4 * small.sum() > 0, "the second picture must show the new, larger ball"
+    view.mesh("ball", None)  # and an absent mesh removes its actor (VTK cannot draw an empty one)
+    view.mesh("ball", pv.PolyData())
+    assert sorted(plotter.actors) == ["caption"]
+    plotter.close()
+
+
+def test_live_view_shows_an_interactive_view_once_then_renders_it(monkeypatch):
+    import pyvista as pv
+
+    from volvis_edu.viz.lessons import LiveView
+
+    shown = _recording_display(monkeypatch)
+
+    class Recorder(pv.Plotter):  # a trame view needs a browser: record what LiveView asks
+        calls: list = []  # noqa: RUF012
+
+        def show(self, **kwargs):
+            self.calls.append(("show", kwargs.get("jupyter_backend"), kwargs.get("return_viewer")))
+            return "the trame widget"
+
+        def render(self):
+            self.calls.append(("render",))
+
+    plotter = Recorder(off_screen=True)
+    plotter.calls.clear()  # the constructor renders once, setting the window size
+    view = LiveView(plotter, backend="trame")
+    for radius in (0.5, 1.0, 1.5):
+        view.mesh("ball", pv.Sphere(radius=radius))
+        view.refresh()
+    assert plotter.calls == [("show", "trame", True), ("render",), ("render",)]
+    assert shown == ["the trame widget"]
+    plotter.close()
+    with pytest.raises(TypeError, match=r"plotter must be a pyvista\.Plotter"):
+        LiveView("plotter")

@@ -4,6 +4,7 @@
 - :func:`best_view`: a viewing angle for a cell's triangles (lessons 04, 05).
 - :func:`open_edge_lines`: a mesh's holes as lines to draw in pyvista (lessons 05, 06).
 - :func:`hex_to_rgb`, :func:`tissue_tf`: the head phantom's tissue transfer function (lessons 10, 11).
+- :class:`LiveView`: one 3D view that a widget callback redraws in place (lessons 04, 07).
 """
 
 from __future__ import annotations
@@ -17,7 +18,7 @@ from ..mesh import boundary_edges
 from ..rendering.transfer import TransferFunction
 from .backend import prepare_environment
 
-__all__ = ["best_view", "hex_to_rgb", "open_edge_lines", "timed", "tissue_tf"]
+__all__ = ["LiveView", "best_view", "hex_to_rgb", "open_edge_lines", "timed", "tissue_tf"]
 
 
 def timed(fn, *args, warmup: bool = False, **kwargs):
@@ -127,3 +128,88 @@ def tissue_tf(alphas, colors, gradient_opacity=None, *, tissues=None) -> Transfe
         opacity += [(lo, alphas[name]), (hi, alphas[name])]
         color += [(lo, *hex_to_rgb(colors[name])), (hi, *hex_to_rgb(colors[name]))]
     return TransferFunction(opacity, color, gradient_opacity=gradient_opacity)
+
+
+class LiveView:
+    """One pyvista plotter that a widget callback redraws in place, built and shown once.
+
+    A callback that makes a new plotter on every slider move makes, with the trame backend, a
+    new server view and websocket each time: JupyterLab logs the old one's closing, the picture
+    flickers and now and then the new view loses its connection. Here the callback only replaces
+    named actors (:meth:`mesh`, :meth:`text`) and calls :meth:`refresh`, which draws the one view
+    once per move.
+
+    Parameters
+    ----------
+    plotter : pyvista.Plotter
+        A plotter not shown yet. Add what never changes (labels, the camera) to it directly.
+    backend : str, optional
+        The Jupyter backend; default pyvista's current one (see
+        :func:`~volvis_edu.viz.setup_notebook`). With ``"static"`` (headless runs) each refresh
+        shows a new picture; with any other the view is shown once and re-rendered.
+
+    Attributes
+    ----------
+    output : ipywidgets.Output
+        Where the view appears: display it once, e.g. in a ``VBox`` under the sliders.
+
+    Examples
+    --------
+    >>> import pyvista as pv
+    >>> view = LiveView(pv.Plotter(off_screen=True), backend="static")
+    >>> view.mesh("ball", pv.Sphere(radius=0.5), color="crimson")
+    >>> view.mesh("ball", pv.Sphere(radius=0.8), color="crimson")  # replaces it
+    >>> list(view.plotter.actors)
+    ['ball']
+    """
+
+    def __init__(self, plotter, *, backend: str | None = None):
+        prepare_environment()
+        import ipywidgets
+        import pyvista as pv
+
+        if not isinstance(plotter, pv.BasePlotter):
+            raise TypeError(f"plotter must be a pyvista.Plotter, got {type(plotter).__name__}")
+        if backend is not None and not isinstance(backend, str):
+            raise TypeError(f"backend must be a str such as 'static' or 'trame', got {backend!r}")
+        self.plotter = plotter
+        self.backend = backend or pv.global_theme.jupyter_backend
+        self.output = ipywidgets.Output()
+        self._shown = False
+
+    def mesh(self, name: str, mesh, **options) -> None:
+        """Add the actor ``name`` showing ``mesh``, or replace the one of that name.
+
+        ``mesh`` None, or with no points, removes the actor (VTK cannot draw an empty mesh).
+        ``options`` go to ``plotter.add_mesh``. Nothing is drawn until :meth:`refresh`.
+        """
+        if mesh is None or mesh.n_points == 0:
+            self.plotter.remove_actor(name, reset_camera=False, render=False)
+            return
+        # render=False: a trame view would otherwise be pushed once per actor, in mid-change
+        self.plotter.add_mesh(mesh, name=name, reset_camera=False, render=False, **options)
+
+    def text(self, name: str, text: str, **options) -> None:
+        """Add or replace the text ``name`` (``options`` go to ``plotter.add_text``)."""
+        self.plotter.add_text(text, name=name, render=False, **options)
+
+    def refresh(self) -> None:
+        """Draw the view as it now is: the first call shows it in :attr:`output`, later ones redraw it."""
+        from IPython.display import clear_output, display
+
+        if self.backend == "static":
+            import PIL.Image
+
+            self.plotter.render()  # a screenshot renders by itself only the first time
+            picture = PIL.Image.fromarray(self.plotter.screenshot(return_img=True))
+            with self.output:
+                clear_output(wait=True)
+                display(picture)
+        elif not self._shown:
+            widget = self.plotter.show(jupyter_backend=self.backend, return_viewer=True)
+            with self.output:
+                display(widget)
+        else:
+            # the trame view is registered as a render callback: this pushes the new frame
+            self.plotter.render()
+        self._shown = True
