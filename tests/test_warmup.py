@@ -90,3 +90,20 @@ def test_the_capstone_step_compiles_every_kernel_of_its_modules():
                 cold.append(f"{kernels.__name__}.{called}")
     assert seen >= 8, f"only {seen} kernel calls found in the wrappers: has the layout changed?"
     assert not cold, f"kernels the warm-up leaves cold: {cold}"
+
+
+@pytest.mark.slow
+def test_the_rendering_step_compiles_the_gradient_opacity_paths():
+    # Lesson 10's gradient opacity makes the ray caster read the gradient: other kernel
+    # signatures (the gradient argument an array, not None), 11 s of compiling in a cell when cold.
+    from numba import types
+
+    from volvis_edu.rendering import _raycast_kernels as _k
+
+    dict(warmup.STEPS)["ray casting, texture slices, splatting"]()
+    kinds = {
+        (isinstance(sig[1], types.Array), isinstance(sig[2], types.Array))
+        for sig in _k.composite_kernel.signatures
+    }
+    # (gradient opacity, shading): all four combinations are lessons' renders
+    assert kinds == {(False, False), (False, True), (True, False), (True, True)}, kinds

@@ -169,6 +169,14 @@ def _rendering():
         for data in (vol, classify(vol, tf)):
             render_slices(data, tf, camera, size=(8, 8))
             splat(data, tf, camera, size=(8, 8))
+    # Lesson 10's gradient opacity: the ray caster then also reads the gradient, a kernel of its own
+    # per combination (11 s in lesson 10 without this); the CT head's vessels render it jittered.
+    edges = TransferFunction.ct_vessels(edge=100.0)
+    camera = Camera.fit(head, azimuth=30, elevation=20)
+    for data in (head, prepare(head)):
+        for mode in ("composite", "shaded"):
+            render(data, edges, camera, mode=mode, size=(8, 8))
+            render(data, edges, camera, mode=mode, size=(8, 8), jitter=True)
 
 
 def _segmentation_and_mesh():
