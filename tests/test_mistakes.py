@@ -8,8 +8,9 @@ included; each rule's mistake fails the rule's case.
 
 import pytest
 
+from volvis_edu.grading.exercise import PRELUDE
 from volvis_edu.grading.registry import available_lessons, load_lesson
-from volvis_edu.grading.testing import judge_in_process, judge_sources, mistake_problems
+from volvis_edu.grading.testing import _wrapped, judge_in_process, judge_sources, mistake_problems
 
 # Runs whole notebooks, workers or grading sessions: the full run only, not the fast lane.
 pytestmark = pytest.mark.slow
@@ -47,3 +48,30 @@ def test_every_exercise_declares_mistakes():
     assert all(ex.mistakes for ex in EXERCISES.values()), [
         i for i, ex in EXERCISES.items() if not ex.mistakes
     ]
+
+
+# Hidden cases come from the class's secret seed: a correct answer must keep full marks whatever
+# that seed is, not only for TEST_SEED. A hidden case outside what the lesson states (12.join_contours
+# once drew clockwise contours the lesson rules out) makes a right answer lose points by chance.
+OTHER_SEEDS = range(1, 5)
+WITH_HIDDEN = sorted(i for i, ex in EXERCISES.items() if ex.hidden_cases is not None and ex.alternatives)
+
+
+@pytest.mark.parametrize("exercise_id", WITH_HIDDEN)
+def test_correct_alternatives_pass_the_hidden_cases_of_any_seed(exercise_id):
+    ex = EXERCISES[exercise_id]
+    answers = []
+    for k, source in enumerate(ex.alternatives):
+        namespace: dict = {}
+        exec(PRELUDE + _wrapped(k, source, ex.function), namespace)  # our own sources, trusted
+        answers.append(namespace[f"__run_{k}"])
+    problems = []
+    for seed in OTHER_SEEDS:
+        hidden = [case for case in ex.cases(seed=seed) if case.hidden]
+        for k, answer in enumerate(answers):
+            for case in hidden:
+                args, kwargs = case.copy_args()
+                outcome = ex.judge(case, "ok", answer(*args, **kwargs))
+                if not outcome.passed:
+                    problems.append(f"seed {seed}, alternative {k}, {case.name}: {outcome.feedback()}")
+    assert not problems, "\n".join(problems[:10])
