@@ -47,8 +47,14 @@ keeps every row's span, pass 2 reads only the spans), the two runs back to back:
 On one thread, CPU time (minimum of 11 calls, the old and new kernels alternated in one process)
 the decider went from 38 to 29 ms on the sphere, and stayed within about 5 % on the dense volumes
 (gyroid 77 -> 81 ms, smooth noise 248 -> 258 ms: the per-row trims cost a little where every
-row is cut). The exact method stays within 1.3x of the decider everywhere, but on the sphere it
-is still 1.2x VTK's flying edges, so ``"decider"`` stays the default.
+row is cut).
+
+On the idle machine (load 1.0, ``alternate --size 256 --repeat 5``, 2026-12-18), where our
+second thread does run: wall clock exact/decider 1.05 / 0.99 / 1.00 / 0.97 and exact/FE 0.35 /
+0.34 / 0.25 / 0.28 (sphere, Marschner-Lobb, gyroid, smooth noise); even counting both threads'
+CPU time, exact/FE is 0.75 / 0.69 / 0.50 / 0.56. ``"decider"`` stays the default all the same:
+lesson 04 teaches the 256-case table, and its outputs (vertex and triangle counts, one vertex per
+cut edge) are those of the table; ``method="exact"`` is one argument away at the same speed.
 """
 
 from __future__ import annotations
