@@ -184,7 +184,8 @@ class LiveView:
         ``options`` go to ``plotter.add_mesh``. Nothing is drawn until :meth:`refresh`.
         """
         if mesh is None or mesh.n_points == 0:
-            self.plotter.remove_actor(name, reset_camera=False, render=False)
+            # pyvista's deprecation wrapper types the bound method as unbound (first argument a plotter)
+            self.plotter.remove_actor(name, reset_camera=False, render=False)  # type: ignore[arg-type]
             return
         # render=False: a trame view would otherwise be pushed once per actor, in mid-change
         self.plotter.add_mesh(mesh, name=name, reset_camera=False, render=False, **options)
@@ -201,7 +202,9 @@ class LiveView:
             import PIL.Image
 
             self.plotter.render()  # a screenshot renders by itself only the first time
-            picture = PIL.Image.fromarray(self.plotter.screenshot(return_img=True))
+            pixels = self.plotter.screenshot(return_img=True)
+            assert pixels is not None  # return_img=True always returns the image
+            picture = PIL.Image.fromarray(pixels)
             with self.output:
                 clear_output(wait=True)
                 display(picture)
